@@ -1,0 +1,68 @@
+"""The `formulas` engine recalculates every formula of MassSpring: its results equal the cached
+values the writer stored, and the model, in every damping regime.
+
+Loading a workbook into `formulas` costs ~20 s, so the engine loads one workbook and is then
+recalculated with each case's inputs. That is sound because every case's workbook carries the
+same formula text (asserted below); only the input cells and the cached values differ.
+"""
+from __future__ import annotations
+
+import math
+
+import formulas
+import numpy as np
+import pytest
+
+from cases import CASES
+from workbooks import build, cached, formulas_of, recalculate
+from xlbuild import model
+from xlbuild.layout import MASS_SPRING as L
+
+ANIMATION_COLUMNS = {L.tables["table"].columns[n] for n in ("anim_u", "anim_state_u", "anim_state_v")}
+
+
+def _scales(values: dict[str, object]) -> dict[str, float]:
+    """Largest magnitude of the numbers in each column: the scale errors are measured against."""
+    scale: dict[str, float] = {}
+    for cell, v in values.items():
+        if isinstance(v, (int, float)) and not isinstance(v, bool):
+            col = cell.rstrip("0123456789")
+            scale[col] = max(scale.get(col, 0.0), abs(float(v)))
+    return scale
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_recalculated_equals_cached_and_model(engine, tmp_path, case):
+    p = CASES[case]
+    path = build(tmp_path, **p)
+    assert formulas_of(path) == formulas_of(engine[0]), "formula text must not depend on inputs"
+    stored = cached(path)[L.name]
+    inputs = {L.cells[n]: p[n] for n in ("m", "c", "k", "u0", "v0", "dt")}
+    got = recalculate(engine, inputs)[L.name.upper()]
+    scale = _scales(stored)
+    checked = 0
+    for cell, text in formulas_of(path)[L.name].items():
+        value, want = got[cell], stored[cell]
+        col = cell.rstrip("0123456789")
+        if isinstance(value, formulas.functions.XlError) or str(value).startswith("#"):
+            assert col in ANIMATION_COLUMNS and str(value) == "#N/A", f"{cell} {text} -> {value}"
+            assert want == "#N/A", f"{cell}: cached {want!r}, engine #N/A"
+        elif isinstance(want, str):
+            assert str(value) == want, f"{cell}: cached {want!r}, engine {value!r}"
+        else:
+            value = float(value)
+            assert math.isfinite(value), f"{cell} = {value}"
+            assert abs(value - want) <= 1e-9 * max(scale[col], 1e-300), (
+                f"{case} {cell}: cached {want!r}, engine {value!r}")
+        checked += 1
+    assert checked > 3000
+
+    # and the table against the model, evaluated afresh
+    tab = L.tables["table"]
+    t = model.times(p["dt"])
+    u, v = model.motion(p["m"], p["c"], p["k"], p["u0"], p["v0"], t)
+    for name, ref in (("t", t), ("u", u), ("v", v)):
+        col = tab.columns[name]
+        eng = np.array([float(got.get(f"{col}{r}", stored.get(f"{col}{r}")))
+                        for r in range(tab.first_row, tab.last_row + 1)])
+        assert np.max(np.abs(eng - ref)) <= 1e-9 * np.max(np.abs(ref)), name

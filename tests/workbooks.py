@@ -1,0 +1,55 @@
+"""Reading a built workbook back: cached values and formulas by sheet and cell (via openpyxl)."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import openpyxl
+
+from xlbuild.layout import MASS_SPRING as L
+
+from xlbuild.params import Params
+from xlbuild.workbook import save
+
+
+def build(tmp_path: Path, name: str = "wb.xlsx", **params) -> Path:
+    return save(Params(**params), tmp_path / name)
+
+
+def cached(path: Path) -> dict[str, dict[str, object]]:
+    """Sheet -> cell -> the value stored in the file (what a student sees without recalc)."""
+    wb = openpyxl.load_workbook(path, data_only=True)
+    return {ws.title: {c.coordinate: c.value for row in ws.iter_rows() for c in row
+                       if c.value is not None} for ws in wb}
+
+
+def formulas_of(path: Path) -> dict[str, dict[str, str]]:
+    """Sheet -> cell -> formula text, for formula cells only."""
+    wb = openpyxl.load_workbook(path)
+    out = {}
+    for ws in wb:
+        out[ws.title] = {c.coordinate: c.value for row in ws.iter_rows() for c in row
+                         if isinstance(c.value, str) and c.value.startswith("=")}
+    return out
+
+
+def column(values: dict[str, object], col: str, first: int, last: int) -> list:
+    return [values.get(f"{col}{r}") for r in range(first, last + 1)]
+
+
+def close(a: float, b: float, scale: float, rel: float) -> bool:
+    return math.isfinite(a) and math.isfinite(b) and abs(a - b) <= rel * max(scale, 1e-300)
+
+
+def recalculate(engine, inputs: dict[str, float]) -> dict[str, dict[str, object]]:
+    """Sheet -> cell -> value the engine computes with the given MassSpring input cells."""
+    path, xl = engine
+    key = lambda cell: f"'[{path.name}]{L.name.upper()}'!{cell}"  # noqa: E731
+    sol = xl.calculate(inputs={key(c): v for c, v in inputs.items()})
+    out: dict[str, dict[str, object]] = {}
+    for k, v in sol.items():
+        sheet, cell = k.split("]", 1)[1].split("!")
+        if ":" in cell:
+            continue
+        out.setdefault(sheet.strip("'"), {})[cell] = v.value[0, 0]
+    return out

@@ -1,0 +1,139 @@
+"""The physics of the paper, in plain NumPy: the damped oscillator m·u'' + c·u' + k·u = 0.
+
+Nothing here knows about spreadsheets. Every expression is written in the same order of
+operations as the worksheet formula that mirrors it (sheets/mass_spring.py), so the values
+the writer caches agree with what Excel or LibreOffice compute to the last bit or two.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+UNDER, CRITICAL, OVER = "under-damped", "critically damped", "over-damped"
+
+ROWS = 501  # t = 0, Δt, …, 500·Δt: the paper's rows 13..513
+
+
+def discriminant(m: float, c: float, k: float) -> float:
+    """c² − 4mk: negative when the mass oscillates (the paper's case), zero at critical damping."""
+    return c**2 - 4 * m * k
+
+
+def regime(m: float, c: float, k: float) -> str:
+    d = discriminant(m, c, k)
+    return UNDER if d < 0 else CRITICAL if d == 0 else OVER
+
+
+def omega(m: float, c: float, k: float) -> float:
+    """Damped angular frequency ω = √(4mk − c²)/(2m) (eq. 8); 0 when the mass does not oscillate."""
+    return np.sqrt(max(4 * m * k - c**2, 0)) / (2 * m)
+
+
+def alpha(m: float, c: float) -> float:
+    """Decay rate α = c/(2m) (eq. 8)."""
+    return c / (2 * m)
+
+
+def omega0(m: float, k: float) -> float:
+    """Undamped natural frequency √(k/m)."""
+    return np.sqrt(k / m)
+
+
+def zeta(m: float, c: float, k: float) -> float:
+    """Damping ratio c/(2√(mk)): below 1 oscillates, 1 critical, above 1 over-damped."""
+    return c / (2 * np.sqrt(m * k))
+
+
+def beta(m: float, c: float, k: float) -> float:
+    """β = √(c² − 4mk)/(2m), half the gap between the two real roots; 0 unless over-damped."""
+    return np.sqrt(max(discriminant(m, c, k), 0)) / (2 * m)
+
+
+def roots(m: float, c: float, k: float) -> tuple[float, float]:
+    """The real roots λ1 = −α + β and λ2 = −α − β, both negative when over-damped.
+
+    λ1 is written −(k/m)/(α + β), equal to −α + β but free of cancellation when β ≈ α.
+    Defined only when c² ≥ 4mk (under-damped roots are complex).
+    """
+    if discriminant(m, c, k) < 0:
+        raise ValueError("under-damped: the roots are complex")
+    a, b = alpha(m, c), beta(m, c, k)
+    return -k / m / (a + b), -(a + b)
+
+
+def times(dt: float, rows: int = ROWS) -> np.ndarray:
+    """t = 0, Δt, 2Δt, … accumulated row by row, as the sheet fills B14 = B13 + Δt down."""
+    return np.concatenate(([0.0], np.cumsum(np.full(rows - 1, dt))))
+
+
+def motion(m, c, k, u0, v0, t) -> tuple[np.ndarray, np.ndarray]:
+    """Displacement u(t) and velocity v(t) = u'(t) for u(0) = u0, u'(0) = v0, in every regime.
+
+    Under-damped: eq. 13, u = [u0 cos ωt + (u0α + v0)/ω · sin ωt] e^(−αt).
+    Critical:     u = [u0 + (u0α + v0) t] e^(−αt).
+    Over-damped:  eq. 13 with cos → cosh and sin(ωt)/ω → sinh(βt)/β, written with e^(λ1 t) and
+                  e^(λ2 t), whose exponents are both negative, so nothing overflows.
+    """
+    t = np.asarray(t, dtype=float)
+    a = alpha(m, c)
+    d = discriminant(m, c, k)
+    w02 = k / m
+    if d < 0:
+        w = omega(m, c, k)
+        cos, sin, decay = np.cos(w * t), np.sin(w * t), np.exp(-a * t)
+        u = (u0 * cos + (u0 * a + v0) / w * sin) * decay
+        v = (v0 * cos - (w02 * u0 + a * v0) / w * sin) * decay
+    elif d == 0:
+        decay = np.exp(-a * t)
+        u = (u0 + (u0 * a + v0) * t) * decay
+        v = (v0 - (u0 * a + v0) * a * t) * decay
+    else:
+        b = beta(m, c, k)
+        l1, l2 = roots(m, c, k)
+        e1, e2 = np.exp(l1 * t), np.exp(l2 * t)  # (e1 + e2)/2 = cosh(βt)·e^(−αt)
+        u = u0 * (e1 + e2) / 2 + (u0 * a + v0) * (e1 - e2) / (2 * b)
+        v = v0 * (e1 + e2) / 2 - (w02 * u0 + a * v0) * (e1 - e2) / (2 * b)
+    return u, v
+
+
+@dataclass(frozen=True)
+class Spring:
+    """The spring drawing of paper section 4 at displacement u (figures 8–11)."""
+
+    u: float
+    L0: float
+    S: float
+    N: int
+    Ls: float
+    Sy: float
+    theta: float
+    Sx: float
+    x: np.ndarray  # the N + 5 vertices n = 0..N+4
+    y: np.ndarray
+
+
+def spring(u: float, L0: float = 6.0, S: float = 1.5, N: int = 20) -> Spring:
+    """Geometry of the spring whose free end is displaced by u.
+
+    Ls = (L0 − u) − 3·L0/20, Sy = Ls/(N+1), θ = asin(Sy/S), Sx = S·cos θ (θ clamped to ±π/2 when
+    |Sy| > S, so a displacement beyond the drawable range draws a straight spring, not an error). Vertex 0 is the mass
+    at (0, u), vertex 1 (0, L0/10 + u), vertices 2..N+2 zig-zag at x = ±Sx/2, Sy apart,
+    vertex N+3 (0, 0.95·L0) and vertex N+4 (0, L0), the fixed end.
+    """
+    Ls = (L0 - u) - 3 * L0 / 20
+    Sy = Ls / (N + 1)
+    theta = float(np.arcsin(max(-1.0, min(1.0, Sy / S))))  # clamped: a straight spring, not #NUM!
+    Sx = S * np.cos(theta)
+    x = np.zeros(N + 5)
+    y = np.zeros(N + 5)
+    y[0] = u
+    y[1] = L0 / 10 + u
+    x[2] = Sx / 2
+    y[2] = L0 / 10 + u + Sy / 2
+    for j in range(3, N + 3):  # filled down like the sheet: each row from the one above
+        x[j] = -x[j - 1]
+        y[j] = y[j - 1] + Sy
+    y[N + 3] = 0.95 * L0
+    y[N + 4] = L0
+    return Spring(u, L0, S, N, Ls, Sy, theta, float(Sx), x, y)

@@ -1,0 +1,157 @@
+"""The paper's sheet 1, MassSpring: parameters, ω and α, the t/u(t)/v(t) table, the animation
+columns and the spring's geometry, each formula with the value the model computes for it.
+
+The formulas are the lesson: they are written as a student would type them, with the paper's
+eq. 13 verbatim as the under-damped branch and the other regimes branching on c² − 4mk (M4).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .. import model
+from ..layout import MASS_SPRING as L
+from ..params import Params
+from . import Sheet
+
+NA = "#N/A"  # the cached value of NA(): charts leave the point out
+
+
+def _u_formula(t: str) -> str:
+    """u(t) in every regime; `t` is the time cell of the row, e.g. 'B13'."""
+    m, c, k, u0, v0 = (L.ref(n) for n in ("m", "c", "k", "u0", "v0"))
+    w, a, d, b, l1, l2 = (L.ref(n) for n in ("omega", "alpha", "disc", "beta", "lambda1", "lambda2"))
+    under = f"({u0}*COS({w}*{t})+({u0}*{a}+{v0})/{w}*SIN({w}*{t}))*EXP(-{a}*{t})"
+    critical = f"({u0}+({u0}*{a}+{v0})*{t})*EXP(-{a}*{t})"
+    over = (f"{u0}*(EXP({l1}*{t})+EXP({l2}*{t}))/2"
+            f"+({u0}*{a}+{v0})*(EXP({l1}*{t})-EXP({l2}*{t}))/(2*{b})")
+    return f"=IF({d}<0,{under},IF({d}=0,{critical},{over}))"
+
+
+def _v_formula(t: str) -> str:
+    """v(t) = u'(t), the same three branches differentiated."""
+    m, c, k, u0, v0 = (L.ref(n) for n in ("m", "c", "k", "u0", "v0"))
+    w, a, d, b, l1, l2 = (L.ref(n) for n in ("omega", "alpha", "disc", "beta", "lambda1", "lambda2"))
+    under = f"({v0}*COS({w}*{t})-({k}/{m}*{u0}+{a}*{v0})/{w}*SIN({w}*{t}))*EXP(-{a}*{t})"
+    critical = f"({v0}-({u0}*{a}+{v0})*{a}*{t})*EXP(-{a}*{t})"
+    over = (f"{v0}*(EXP({l1}*{t})+EXP({l2}*{t}))/2"
+            f"-({k}/{m}*{u0}+{a}*{v0})*(EXP({l1}*{t})-EXP({l2}*{t}))/(2*{b})")
+    return f"=IF({d}<0,{under},IF({d}=0,{critical},{over}))"
+
+
+def current_row(time: float, dt: float, rows: int) -> int:
+    """Index of the table row nearest the current time, kept inside the table.
+
+    Mirrors INDEX(…, MAX(1, MIN(rows, ROUND(time/Δt, 0) + 1))); ROUND rounds halves away from 0.
+    """
+    x = time / dt
+    r = math.floor(abs(x) + 0.5) * (1 if x >= 0 else -1)
+    return max(1, min(rows, r + 1)) - 1
+
+
+def build(p: Params) -> Sheet:
+    """All cells of MassSpring for parameters `p`."""
+    sh = Sheet(L.name)
+    c = L.cells
+    tab, vert = L.tables["table"], L.tables["vertices"]
+    geo = L.constants["spring"]
+
+    for cell, text in L.labels.items():
+        sh.put(cell, text, style="title" if cell == "A1" else "label")
+
+    # parameters and initial conditions: plain values a student (or a scroll bar) changes
+    for name in ("m", "c", "k", "u0", "v0", "dt"):
+        sh.put(c[name], getattr(p, name), style="input")
+
+    m_, c_, k_, u0, v0, dt = (c[n] for n in ("m", "c", "k", "u0", "v0", "dt"))
+    d = model.discriminant(p.m, p.c, p.k)
+    w, a = model.omega(p.m, p.c, p.k), model.alpha(p.m, p.c)
+    b = model.beta(p.m, p.c, p.k)
+    sh.put(c["omega"], f"=SQRT(MAX(4*{m_}*{k_}-{c_}^2,0))/(2*{m_})", w, "omega")
+    sh.put(c["alpha"], f"={c_}/(2*{m_})", a, "alpha")
+
+    # derived quantities, beyond the paper
+    sh.put(c["disc"], f"={c_}^2-4*{m_}*{k_}", d, "derived")
+    sh.put(c["omega0"], f"=SQRT({k_}/{m_})", model.omega0(p.m, p.k), "derived")
+    sh.put(c["zeta"], f"={c_}/(2*SQRT({m_}*{k_}))", model.zeta(p.m, p.c, p.k), "derived")
+    sh.put(c["period"], f'=IF({c["disc"]}<0,2*PI()/{c["omega"]},"none")',
+           2 * math.pi / w if d < 0 else "none", "derived")
+    sh.put(c["regime"],
+           f'=IF({c["disc"]}<0,"{model.UNDER}",IF({c["disc"]}=0,"{model.CRITICAL}","{model.OVER}"))',
+           model.regime(p.m, p.c, p.k), "text")
+    sh.put(c["beta"], f"=SQRT(MAX({c['disc']},0))/(2*{m_})", b, "derived")
+    l1, l2 = model.roots(p.m, p.c, p.k) if d >= 0 else ("complex", "complex")
+    sh.put(c["lambda1"], f'=IF({c["disc"]}<0,"complex",-{k_}/{m_}/({c["alpha"]}+{c["beta"]}))',
+           l1, "derived")
+    sh.put(c["lambda2"], f'=IF({c["disc"]}<0,"complex",-({c["alpha"]}+{c["beta"]}))',
+           l2, "derived")
+
+    # the table: t, u(t), v(t), rows 13..513
+    t = model.times(p.dt, tab.rows)
+    u, v = model.motion(p.m, p.c, p.k, p.u0, p.v0, t)
+    first, last = tab.cell("t", 0), tab.cell("t", tab.rows - 1)
+
+    # the current time (default: the last row) and the animation flag
+    now = t[-1]
+    sh.put(c["time"], f"={last}", now, "time")
+    flag = 1 if now < t[-1] else 0
+    sh.put(c["flag"], f"=IF({c['time']}<{last},1,0)", flag, "flag")
+
+    tref, fref = L.ref("time"), L.ref("flag")
+    dtref = L.ref("dt")
+    show = t <= now if flag == 1 else np.zeros(tab.rows, dtype=bool)
+    for i in range(tab.rows):
+        ti, ui, vi = tab.cell("t", i), tab.cell("u", i), tab.cell("v", i)
+        if i == 0:
+            sh.put(ti, 0.0, style="table")
+        else:
+            sh.put(ti, f"={tab.cell('t', i - 1)}+{dtref}", t[i], "table")
+        sh.put(ui, _u_formula(ti), u[i], "table")
+        sh.put(vi, _v_formula(ti), v[i], "table")
+        cond = f"AND({fref}=1,{ti}<={tref})"
+        sh.put(tab.cell("anim_u", i), f"=IF({cond},{ui},NA())", u[i] if show[i] else NA, "table")
+        sh.put(tab.cell("anim_state_u", i), f"=IF({cond},{ui},NA())", u[i] if show[i] else NA, "table")
+        sh.put(tab.cell("anim_state_v", i), f"=IF({cond},{vi},NA())", v[i] if show[i] else NA, "table")
+
+    # the spring at the current time (figures 9 and 11)
+    row = current_row(now, p.dt, tab.rows)
+    s = model.spring(float(u[row]), geo["L0"], geo["S"], geo["N"])
+    L0, S, N, u_now = c["L0"], c["S"], c["N"], c["u_now"]
+    sh.put(L0, geo["L0"], style="input")
+    sh.put(S, geo["S"], style="input")
+    sh.put(N, geo["N"], style="input")
+    sh.put(c["Ls"], f"=({L0}-{u_now})-3*{L0}/20", s.Ls, "geometry")
+    sh.put(c["Sy"], f"={c['Ls']}/({N}+1)", s.Sy, "geometry")
+    sh.put(c["theta"], f"=ASIN(MAX(-1,MIN(1,{c['Sy']}/{S})))", s.theta, "geometry")
+    sh.put(c["Sx"], f"={S}*COS({c['theta']})", s.Sx, "geometry")
+    col_u = tab.span("u")
+    sh.put(u_now, f"=INDEX({col_u},MAX(1,MIN({tab.rows},ROUND({c['time']}/{dt},0)+1)))",
+           s.u, "geometry")
+
+    assert vert.rows == geo["N"] + 5, "layout.toml: the vertex table must have N + 5 rows"
+    Sy = L.ref("Sy")
+    for j in range(vert.rows):
+        nj, xj, yj = vert.cell("n", j), vert.cell("x", j), vert.cell("y", j)
+        sh.put(nj, j, style="index")
+        if j == 0:
+            x, y = 0, f"={u_now}"
+        elif j == 1:
+            x, y = 0, f"={L0}/10+{u_now}"
+        elif j == 2:
+            x, y = f"={c['Sx']}/2", f"={L0}/10+{u_now}+{c['Sy']}/2"
+        elif j <= geo["N"] + 2:
+            x, y = f"=-{vert.cell('x', j - 1)}", f"={vert.cell('y', j - 1)}+{Sy}"
+        elif j == geo["N"] + 3:
+            x, y = 0, f"=0.95*{L0}"
+        else:
+            x, y = 0, f"={L0}"
+        for cell, content, value in ((xj, x, s.x[j]), (yj, y, s.y[j])):
+            if isinstance(content, str):
+                sh.put(cell, content, float(value), "geometry")
+            else:
+                sh.put(cell, content, style="geometry")
+
+    anim = [tab.span(n) for n in ("anim_u", "anim_state_u", "anim_state_v")]
+    sh.data.update(t=t, u=u, v=v, now=now, flag=flag, spring=s, na_ranges=anim)
+    return sh
