@@ -13,7 +13,7 @@ import numpy as np
 from .. import model
 from ..layout import MASS_SPRING as L
 from ..params import Params
-from . import Sheet
+from . import Cell, Sheet, col_index
 
 NA = "#N/A"  # the cached value of NA(): charts leave the point out
 
@@ -101,18 +101,31 @@ def build(p: Params) -> Sheet:
     tref, fref = L.ref("time"), L.ref("flag")
     dtref = L.ref("dt")
     show = t <= now if flag == 1 else np.zeros(tab.rows, dtype=bool)
+    # one formula text per column, with {r} for the row (and {p} for the row above)
+    cols = {n: tab.columns[n] for n in ("t", "u", "v", "anim_u", "anim_state_u", "anim_state_v")}
+    tcol, ucol, vcol = cols["t"], cols["u"], cols["v"]
+    cond = f"AND({fref}=1,{tcol}{{r}}<={tref})"
+    text = {
+        "t": f"={tcol}{{p}}+{dtref}",
+        "u": _u_formula(f"{tcol}{{r}}"),
+        "v": _v_formula(f"{tcol}{{r}}"),
+        "anim_u": f"=IF({cond},{ucol}{{r}},NA())",
+        "anim_state_u": f"=IF({cond},{ucol}{{r}},NA())",
+        "anim_state_v": f"=IF({cond},{vcol}{{r}},NA())",
+    }
+    index = {n: col_index(c) for n, c in cols.items()}
+    cells = sh.cells
     for i in range(tab.rows):
-        ti, ui, vi = tab.cell("t", i), tab.cell("u", i), tab.cell("v", i)
-        if i == 0:
-            sh.put(ti, 0.0, style="table")
-        else:
-            sh.put(ti, f"={tab.cell('t', i - 1)}+{dtref}", t[i], "table")
-        sh.put(ui, _u_formula(ti), u[i], "table")
-        sh.put(vi, _v_formula(ti), v[i], "table")
-        cond = f"AND({fref}=1,{ti}<={tref})"
-        sh.put(tab.cell("anim_u", i), f"=IF({cond},{ui},NA())", u[i] if show[i] else NA, "table")
-        sh.put(tab.cell("anim_state_u", i), f"=IF({cond},{ui},NA())", u[i] if show[i] else NA, "table")
-        sh.put(tab.cell("anim_state_v", i), f"=IF({cond},{vi},NA())", v[i] if show[i] else NA, "table")
+        r = tab.first_row + i
+        row = r - 1
+        shown = bool(show[i])
+        values = {"t": t[i], "u": u[i], "v": v[i], "anim_u": u[i] if shown else NA,
+                  "anim_state_u": u[i] if shown else NA, "anim_state_v": v[i] if shown else NA}
+        for name, tpl in text.items():
+            if name == "t" and i == 0:
+                cells.append(Cell(row, index["t"], 0.0, None, "table"))
+                continue
+            cells.append(Cell(row, index[name], tpl.format(r=r, p=r - 1), values[name], "table"))
 
     # the spring at the current time (figures 9 and 11)
     row = current_row(now, p.dt, tab.rows)

@@ -1,0 +1,94 @@
+"""Build-speed and memory figures for the default workbook (a benchmark, not a test).
+
+Prints, as medians of several runs:
+  - the in-process build time of the default workbook (xlbuild.workbook.build + write);
+  - the floor: the same cells and formulas written by a bare XlsxWriter loop from precomputed
+    values, which no generator can beat, and the ratio of the two (target <= 1.5);
+  - the CLI's wall time, `python -m xlbuild` in a fresh process (target <= 0.4 s);
+  - the CLI's peak resident memory (target <= 80 MB).
+Run: python bench/bench_build.py [--runs N]
+"""
+from __future__ import annotations
+
+import argparse
+import io
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import xlsxwriter
+
+from xlbuild import workbook
+from xlbuild.params import Params
+
+
+def timed(fn, runs):
+    out = []
+    for _ in range(runs):
+        t = time.perf_counter()
+        fn()
+        out.append(time.perf_counter() - t)
+    return statistics.median(out)
+
+
+def floor_writer(sheets):
+    """The same cells, formulas, cached values and formats, written by a bare loop."""
+    cells = [(s.name, [(c.row, c.col, c.content, c.value, c.style) for c in s.cells]) for s in sheets]
+
+    def run():
+        wb = xlsxwriter.Workbook(io.BytesIO(), {"in_memory": True})
+        fmts = {k: wb.add_format(v) for k, v in workbook.STYLES.items()}
+        for name, rows in cells:
+            ws = wb.add_worksheet(name)
+            for r, c, content, value, style in rows:
+                f = fmts.get(style)
+                if isinstance(content, str) and content.startswith("="):
+                    ws.write_formula(r, c, content, f, value)
+                elif isinstance(content, str):
+                    ws.write_string(r, c, content, f)
+                else:
+                    ws.write_number(r, c, content, f)
+        wb.close()
+
+    return run
+
+
+def cli_run(folder):
+    t = time.perf_counter()
+    r = subprocess.run([sys.executable, "-m", "xlbuild", "-o", os.path.join(folder, "b.xlsx")],
+                       capture_output=True, check=True)
+    wall = time.perf_counter() - t
+    return wall, r
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--runs", type=int, default=7)
+    runs = ap.parse_args().runs
+    p = Params()
+    build = timed(lambda: workbook.write(workbook.build(p), io.BytesIO()), runs)
+    floor = timed(floor_writer(workbook.build(p)), runs)
+    with tempfile.TemporaryDirectory() as d:
+        cli_run(d)  # warm the file cache
+        walls = []
+        for _ in range(runs):
+            walls.append(cli_run(d)[0])
+    rss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024  # KB -> MB (Linux)
+    print(f"build (in process)  {build * 1000:7.1f} ms   median of {runs}")
+    print(f"floor (bare loop)   {floor * 1000:7.1f} ms")
+    print(f"ratio               {build / floor:7.2f}      target <= 1.5")
+    print(f"CLI wall            {statistics.median(walls):7.3f} s    target <= 0.4")
+    print(f"CLI peak RSS        {rss:7.1f} MB   target <= 80")
+    heavy = {"openpyxl", "formulas", "scipy"}
+    r = subprocess.run([sys.executable, "-c", "import sys, xlbuild.workbook, xlbuild.cli; "
+                        "print(' '.join(sorted(m for m in sys.modules if m.split('.')[0] in "
+                        f"{sorted(heavy)!r})))"], capture_output=True, text=True, check=True)
+    print(f"heavy imports on the build path: {r.stdout.strip() or 'none'}")
+
+
+if __name__ == "__main__":
+    main()

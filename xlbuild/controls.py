@@ -1,0 +1,461 @@
+"""Excel form-control scroll bars, added to a package XlsxWriter has already written.
+
+XlsxWriter cannot write scroll bars, so :func:`add_scroll_bars` post-processes the zip.
+Each :class:`ScrollBar` becomes, from the one description:
+
+* a VML shape (``ObjectType="Scroll"``) in the sheet's legacy drawing: the Excel 2007 form,
+  and the only one LibreOffice and Gnumeric read;
+* an Excel 2010 ``xl/ctrlProps/ctrlPropN.xml`` part plus a ``<controls>`` entry in the sheet,
+  inside ``mc:AlternateContent Requires="x14"``, as Excel 2010+ writes it.
+
+The hidden DrawingML twin Excel also writes is left out: LibreOffice and Gnumeric ignore it,
+and Excel is reported to recreate it (not verified: no Excel here). ``x14=False`` writes the
+VML alone, the Excel 2007 storage, in case Excel ever objects to the x14 parts.
+
+Linked cells are written sheet-qualified (``MassSpring!$T$4``, quoted only when the name
+needs it) in both parts: LibreOffice resolves an unqualified link against the *first* sheet,
+and Excel accepts qualified links.
+"""
+
+from __future__ import annotations
+
+import io
+import posixpath
+import re
+import zipfile
+from dataclasses import dataclass
+from xml.etree import ElementTree as ET
+from xml.sax.saxutils import escape
+
+__all__ = ["ScrollBar", "add_scroll_bars"]
+
+NS_MAIN = "http://schemas.openxmlformats.org/spreadsheetml/2006/main"
+NS_R = "http://schemas.openxmlformats.org/officeDocument/2006/relationships"
+NS_PKG_RELS = "http://schemas.openxmlformats.org/package/2006/relationships"
+NS_MC = "http://schemas.openxmlformats.org/markup-compatibility/2006"
+NS_X14 = "http://schemas.microsoft.com/office/spreadsheetml/2009/9/main"
+NS_XDR = "http://schemas.openxmlformats.org/drawingml/2006/spreadsheetDrawing"
+NS_V = "urn:schemas-microsoft-com:vml"
+NS_O = "urn:schemas-microsoft-com:office:office"
+NS_X = "urn:schemas-microsoft-com:office:excel"
+
+REL_OFFICE_DOC = NS_R + "/officeDocument"
+REL_VML = NS_R + "/vmlDrawing"
+REL_CTRL_PROP = NS_R + "/ctrlProp"
+CT_VML = "application/vnd.openxmlformats-officedocument.vmlDrawing"
+CT_CTRL_PROP = "application/vnd.ms-excel.controlproperties+xml"
+
+ZIP_DATE = (1980, 1, 1, 0, 0, 0)  # as XlsxWriter's in-memory mode
+VALUE_LIMIT = 30000  # Excel's range for Min/Max/Val/Inc/Page
+DX = 22  # scroll bar arrow width in px, Excel's default
+
+_CELL = re.compile(r"^\$?([A-Z]{1,3})\$?([1-9][0-9]*)$")
+_SHAPE_ID = re.compile(r"^_x0000_s([0-9]+)$")
+# A start, end or empty tag, with quoted attribute values (which may contain '>').
+_TAG = re.compile(r"""<(/?)([A-Za-z_][\w.:-]*)"""
+                  r"""((?:\s+[^\s=/>]+\s*=\s*(?:"[^"]*"|'[^']*'))*)\s*(/?)>""")
+
+# CT_Worksheet children that must come after <legacyDrawing>, and after <controls>.
+_AFTER_LEGACY = {"legacyDrawingHF", "drawingHF", "picture", "oleObjects", "controls",
+                 "webPublishItems", "tableParts", "extLst", "AlternateContent"}
+_AFTER_CONTROLS = {"webPublishItems", "tableParts", "extLst"}
+
+SHAPETYPE_201 = (
+    '<v:shapetype id="_x0000_t201" coordsize="21600,21600" o:spt="201" '
+    'path="m,l,21600r21600,l21600,xe"><v:stroke joinstyle="miter"/>'
+    '<v:path shadowok="f" o:extrusionok="f" strokeok="f" fillok="f" o:connecttype="rect"/>'
+    '<o:lock v:ext="edit" shapetype="t"/></v:shapetype>'
+)
+
+
+@dataclass(frozen=True)
+class ScrollBar:
+    """One form-control scroll bar: where it sits, which cell it drives, its range and steps.
+
+    ``anchor`` is the cell range the bar covers ("D4:G4"); ``link`` a cell on the same sheet
+    ("T4"). Excel allows integers 0..30000 only: scale in a formula (``=T4/10``). LibreOffice
+    picks the orientation from the shape (wider than tall = horizontal), so give a horizontal
+    bar a wide anchor.
+    """
+
+    sheet: str
+    anchor: str
+    link: str
+    min: int = 0
+    max: int = 100
+    inc: int = 1
+    page: int = 10
+    value: int = 0
+    horizontal: bool = True
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        _cells(self.anchor)
+        if not _CELL.match(self.link.upper()):
+            raise ValueError(f"link must be one cell like 'T4', got {self.link!r}")
+        for field in ("min", "max", "inc", "page", "value"):
+            v = getattr(self, field)
+            if not isinstance(v, int) or isinstance(v, bool) or not 0 <= v <= VALUE_LIMIT:
+                raise ValueError(f"{field}={v!r}: must be an int in 0..{VALUE_LIMIT}")
+        if not self.min <= self.value <= self.max:
+            raise ValueError(f"need min <= value <= max, got {self.min}, {self.value}, {self.max}")
+        if self.inc < 1 or self.page < 1:
+            raise ValueError("inc and page must be >= 1")
+
+
+def add_scroll_bars(package: bytes, controls: list[ScrollBar], *, x14: bool = True) -> bytes:
+    """Return ``package`` (.xlsx/.xlsm bytes) with ``controls`` added; deterministic.
+
+    ``x14=False`` writes the VML only (Excel 2007 storage), without ctrlProps and <controls>.
+    """
+    with zipfile.ZipFile(io.BytesIO(package)) as zin:
+        parts = {info.filename: zin.read(info) for info in zin.infolist()}
+    sheets = _sheet_parts(parts)
+    for c in controls:
+        if c.sheet not in sheets:
+            raise ValueError(f"no sheet named {c.sheet!r}; sheets: {list(sheets)}")
+    blocks = {b for name, data in parts.items() if name.endswith(".vml")
+              for b in _idmap_blocks(ET.fromstring(data))}
+    for sheet, part in sheets.items():  # workbook order: new parts get a fixed order
+        mine = [c for c in controls if c.sheet == sheet]
+        if mine:
+            _add_to_sheet(parts, part, mine, blocks, x14)
+    out = io.BytesIO()
+    with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as zout:
+        for name, data in parts.items():  # input order, then new parts as created
+            info = zipfile.ZipInfo(name, ZIP_DATE)
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.create_system = 0  # the same bytes on every platform
+            zout.writestr(info, data)
+    return out.getvalue()
+
+
+# -- one sheet ----------------------------------------------------------------------------------
+
+def _add_to_sheet(parts: dict, sheet_part: str, controls: list[ScrollBar], blocks: set,
+                  x14: bool) -> None:
+    """Merge the sheet's scroll bars into its VML (creating it if needed) and its x14 block."""
+    xml = parts[sheet_part].decode("utf-8")
+    rels = _rels(parts, sheet_part)
+    tail = _tail(xml)
+    legacy = next((t for t in tail if t[0] == "legacyDrawing"), None)
+    if legacy:
+        rid = _attr(xml[legacy[1]:legacy[2]], "r:id")
+        vml_part = _resolve(sheet_part, rels[rid][1])
+        vml = parts[vml_part].decode("utf-8")
+    else:
+        vml_part = _new_name(parts, "xl/drawings/vmlDrawing", ".vml")
+        block = max(blocks, default=0) + 1
+        blocks.add(block)
+        vml = (f'<xml xmlns:v="{NS_V}" xmlns:o="{NS_O}" xmlns:x="{NS_X}">'
+               f'<o:shapelayout v:ext="edit"><o:idmap v:ext="edit" data="{block}"/>'
+               "</o:shapelayout></xml>")
+        rid = _add_rel(parts, sheet_part, REL_VML, vml_part)
+        at = next((s for name, s, _ in tail if name in _AFTER_LEGACY), xml.rindex("</worksheet>"))
+        xml = xml[:at] + f'<legacyDrawing r:id="{rid}"/>' + xml[at:]
+    vml, shape_ids = _merge_vml(vml, controls, _Grid(xml), blocks)
+    parts[vml_part] = vml.encode("utf-8")
+    if x14:
+        xml = _add_x14(parts, sheet_part, xml, controls, shape_ids)
+    parts[sheet_part] = _declare(xml, {"r": NS_R}).encode("utf-8")
+    if not re.search(rb'<Default\s+Extension="vml"', parts["[Content_Types].xml"], re.I):
+        _add_content_type(parts, f'<Default Extension="vml" ContentType="{CT_VML}"/>')
+
+
+def _merge_vml(vml: str, controls: list[ScrollBar], grid, blocks: set) -> tuple[str, list[int]]:
+    """Append the scroll-bar shapes to a VML part; return it and the new numeric shape ids."""
+    root = ET.fromstring(vml.encode("utf-8"))
+    head = re.search(r"<xml\b[^>]*>", vml).group(0)
+    prefixes = dict(re.findall(r'xmlns:(\w+)="([^"]*)"', head))
+    if any(prefixes.get(p) != uri for p, uri in (("v", NS_V), ("o", NS_O), ("x", NS_X))):
+        vml = _normalise_vml(root)  # e.g. openpyxl's ns0:/ns1: prefixes
+    used = {int(m.group(1)) for el in root.iter() for key in ("id", f"{{{NS_O}}}spid")
+            if (m := _SHAPE_ID.match(el.get(key, "")))}
+    names = {el.get("id") for el in root.iter(f"{{{NS_V}}}shape")}
+    own = _idmap_blocks(root)
+    ids = _new_ids(sorted(own), used, len(controls), blocks)
+    new_own = sorted(own | {(i - 1) // 1024 for i in ids})
+    if not own:
+        vml = re.sub(r"(<xml\b[^>]*>)", r'\1<o:shapelayout v:ext="edit"><o:idmap v:ext="edit" '
+                     'data="%s"/></o:shapelayout>' % ",".join(map(str, new_own)), vml, count=1)
+    elif new_own != sorted(own):
+        vml = re.sub(r'(<o:idmap\b[^>]*\bdata=")[^"]*"', r'\g<1>%s"' % ",".join(map(str, new_own)),
+                     vml, count=1)
+    has_type = any(el.get("id") == "_x0000_t201" for el in root.iter(f"{{{NS_V}}}shapetype"))
+    z = sum(1 for _ in root.iter(f"{{{NS_V}}}shape"))
+    new = [] if has_type else [SHAPETYPE_201]
+    for k, (c, sid) in enumerate(zip(controls, ids), start=1):
+        if c.name and c.name in names:
+            raise ValueError(f"shape name {c.name!r} is used twice on sheet {c.sheet!r}")
+        names.add(c.name)
+        new.append(_vml_shape(c, sid, z + k, grid))
+    end = vml.rindex("</xml>")
+    return vml[:end] + "".join(new) + vml[end:], ids
+
+
+def _vml_shape(c: ScrollBar, sid: int, z: int, grid) -> str:
+    """The VML <v:shape> of one scroll bar (Excel's form, as for its Spinner)."""
+    (c1, r1), (c2, r2) = _cells(c.anchor)
+    left, top = grid.x(c1), grid.y(r1)
+    width, height = grid.x(c2 + 1) - left, grid.y(r2 + 1) - top
+    ident = (f'id="{_esc(c.name)}" o:spid="_x0000_s{sid}"' if c.name else f'id="_x0000_s{sid}"')
+    alt = f' alt="{_esc(c.name)}"' if c.name else ""
+    style = (f"position:absolute;margin-left:{_pt(left)}pt;margin-top:{_pt(top)}pt;"
+             f"width:{_pt(width)}pt;height:{_pt(height)}pt;z-index:{z}")
+    horiz = "<x:Horiz>True</x:Horiz>" if c.horizontal else ""  # Gnumeric needs "True"
+    return (
+        f'<v:shape {ident} type="#_x0000_t201"{alt} style="{style}" '
+        'strokecolor="windowText [64]" o:insetmode="auto">'
+        '<o:lock v:ext="edit" rotation="t" text="t"/><x:ClientData ObjectType="Scroll">'
+        f"<x:Anchor>{c1}, 0, {r1}, 0, {c2 + 1}, 0, {r2 + 1}, 0</x:Anchor>"
+        f"<x:FmlaLink>{_esc(_link(c))}</x:FmlaLink><x:Val>{c.value}</x:Val>"
+        f"<x:Min>{c.min}</x:Min><x:Max>{c.max}</x:Max><x:Inc>{c.inc}</x:Inc>"
+        f"<x:Page>{c.page}</x:Page>{horiz}<x:Dx>{DX}</x:Dx></x:ClientData></v:shape>"
+    )
+
+
+def _add_x14(parts: dict, sheet_part: str, xml: str, controls: list[ScrollBar],
+             shape_ids: list[int]) -> str:
+    """Write one ctrlProp part per control and its <control> entry in the sheet's x14 block."""
+    items = []
+    for c, sid in zip(controls, shape_ids):
+        prop = _new_name(parts, "xl/ctrlProps/ctrlProp", ".xml")
+        horiz = ' horiz="1"' if c.horizontal else ""
+        parts[prop] = (
+            '<?xml version="1.0" encoding="UTF-8" standalone="yes"?>\n'
+            f'<formControlPr xmlns="{NS_X14}" objectType="Scroll" dx="{DX}" '
+            f'fmlaLink="{_esc(_link(c))}"{horiz} inc="{c.inc}" max="{c.max}" min="{c.min}" '
+            f'page="{c.page}" val="{c.value}"/>'
+        ).encode("utf-8")
+        _add_content_type(parts, f'<Override PartName="/{prop}" ContentType="{CT_CTRL_PROP}"/>')
+        rid = _add_rel(parts, sheet_part, REL_CTRL_PROP, prop)
+        (c1, r1), (c2, r2) = _cells(c.anchor)
+        name = _esc(c.name or f"Scroll Bar {(sid - 1) % 1024 + 1}")
+        alt = f' altText="{_esc(c.name)}"' if c.name else ""
+        items.append(
+            f'<mc:AlternateContent xmlns:mc="{NS_MC}"><mc:Choice Requires="x14">'
+            f'<control shapeId="{sid}" r:id="{rid}" name="{name}">'
+            f'<controlPr defaultSize="0" autoPict="0"{alt}>'
+            '<anchor moveWithCells="1" sizeWithCells="1">'
+            f"<from>{_xdr(c1, r1)}</from><to>{_xdr(c2 + 1, r2 + 1)}</to>"
+            "</anchor></controlPr></control></mc:Choice></mc:AlternateContent>"
+        )
+    xml = _declare(xml, {"xdr": NS_XDR, "x14": NS_X14, "mc": NS_MC})
+    tail = _tail(xml)
+    existing = next((e for name, s, e in tail
+                     if name == "AlternateContent" and "<controls>" in xml[s:e]), None)
+    if existing is not None:  # a second call: join the block that is already there
+        at = xml.rindex("</controls>", 0, existing)
+        return xml[:at] + "".join(items) + xml[at:]
+    block = (f'<mc:AlternateContent xmlns:mc="{NS_MC}"><mc:Choice Requires="x14"><controls>'
+             + "".join(items) + "</controls></mc:Choice></mc:AlternateContent>")
+    at = next((s for name, s, _ in tail if name in _AFTER_CONTROLS), xml.rindex("</worksheet>"))
+    return xml[:at] + block + xml[at:]
+
+
+# -- package plumbing ---------------------------------------------------------------------------
+
+def _sheet_parts(parts: dict) -> dict[str, str]:
+    """Map sheet name -> worksheet part, in workbook order (via _rels/.rels and workbook rels)."""
+    root_rels = _rels(parts, "")
+    book = next(_resolve("", t) for typ, t in root_rels.values() if typ == REL_OFFICE_DOC)
+    book_rels = _rels(parts, book)
+    sheets = ET.fromstring(parts[book]).iter(f"{{{NS_MAIN}}}sheet")
+    return {s.get("name"): _resolve(book, book_rels[s.get(f"{{{NS_R}}}id")][1]) for s in sheets}
+
+
+def _rels_name(part: str) -> str:
+    folder, base = posixpath.split(part)
+    return posixpath.join(folder, "_rels", base + ".rels")
+
+
+def _rels(parts: dict, part: str) -> dict[str, tuple[str, str]]:
+    """The relationships of ``part`` ("" for the package): Id -> (Type, Target)."""
+    data = parts.get(_rels_name(part))
+    if data is None:
+        return {}
+    return {r.get("Id"): (r.get("Type"), r.get("Target"))
+            for r in ET.fromstring(data).iter(f"{{{NS_PKG_RELS}}}Relationship")}
+
+
+def _add_rel(parts: dict, part: str, rel_type: str, target_part: str) -> str:
+    """Add a relationship from ``part`` to ``target_part``; return its new, unused rId."""
+    name = _rels_name(part)
+    ids = set(_rels(parts, part))
+    rid = "rId%d" % (1 + max((int(i[3:]) for i in ids if re.fullmatch(r"rId\d+", i)), default=0))
+    target = posixpath.relpath(target_part, posixpath.dirname(part) or ".")
+    rel = f'<Relationship Id="{rid}" Type="{rel_type}" Target="{target}"/>'
+    xml = parts.get(name, b'<?xml version="1.0" encoding="UTF-8" standalone="yes"?>\n'
+                          b'<Relationships xmlns="%s"></Relationships>' % NS_PKG_RELS.encode())
+    xml = xml.decode("utf-8")
+    end = xml.rfind("</Relationships>")
+    if end < 0:  # <Relationships .../>
+        xml = re.sub(r"<Relationships\b([^>]*?)\s*/>", r"<Relationships\1></Relationships>", xml)
+        end = xml.rfind("</Relationships>")
+    parts[name] = (xml[:end] + rel + xml[end:]).encode("utf-8")
+    return rid
+
+
+def _add_content_type(parts: dict, entry: str) -> None:
+    xml = parts["[Content_Types].xml"].decode("utf-8")
+    end = xml.rindex("</Types>")
+    parts["[Content_Types].xml"] = (xml[:end] + entry + xml[end:]).encode("utf-8")
+
+
+def _resolve(source: str, target: str) -> str:
+    """A relationship target as a part name (zip entry name)."""
+    if target.startswith("/"):
+        return target[1:]
+    return posixpath.normpath(posixpath.join(posixpath.dirname(source), target))
+
+
+def _new_name(parts: dict, stem: str, ext: str) -> str:
+    """``stem<N>ext`` with N one more than the highest such part already present."""
+    pat = re.compile(re.escape(stem) + r"(\d+)" + re.escape(ext) + "$")
+    n = max((int(m.group(1)) for p in parts if (m := pat.match(p))), default=0)
+    return f"{stem}{n + 1}{ext}"
+
+
+# -- sheet XML ----------------------------------------------------------------------------------
+
+def _tail(xml: str) -> list[tuple[str, int, int]]:
+    """Top-level worksheet children after <sheetData>: (local name, start, end) offsets."""
+    m = re.search(r"</sheetData>|<sheetData\b[^>]*/>", xml)
+    if not m:
+        raise ValueError("worksheet has no <sheetData>")
+    out, depth, start = [], 0, 0
+    for t in _TAG.finditer(xml, m.end(), xml.rindex("</worksheet>")):
+        closing, empty = t.group(1), t.group(4)
+        if not closing and depth == 0:
+            start = t.start()
+        depth += 0 if empty else (-1 if closing else 1)
+        if depth == 0:
+            out.append((t.group(2).split(":")[-1], start, t.end()))
+    return out
+
+
+def _declare(xml: str, prefixes: dict[str, str]) -> str:
+    """Declare namespace ``prefixes`` on the <worksheet> root where they are missing."""
+    m = re.search(r"<worksheet\b[^>]*>", xml)
+    head = m.group(0)
+    for prefix, uri in prefixes.items():
+        found = re.search(rf'\sxmlns:{prefix}="([^"]*)"', head)
+        if found and found.group(1) != uri:
+            raise ValueError(f"prefix {prefix!r} is bound to {found.group(1)!r} on <worksheet>")
+        if not found:
+            head = head[:-1] + f' xmlns:{prefix}="{uri}">'
+    return xml[:m.start()] + head + xml[m.end():]
+
+
+class _Grid:
+    """Column widths and row heights in pixels, read from the sheet, for the VML CSS style."""
+
+    def __init__(self, xml: str):
+        fmt = re.search(r"<sheetFormatPr\b[^>]*>", xml)
+        fmt = fmt.group(0) if fmt else ""
+        width = _attr(fmt, "defaultColWidth")
+        self.col_px = _col_px(float(width)) if width else 64
+        self.row_px = round(float(_attr(fmt, "defaultRowHeight") or 15) * 4 / 3)
+        self.cols: dict[int, int] = {}
+        for col in re.findall(r"<col\b[^>]*>", xml):
+            hidden = _attr(col, "hidden") in ("1", "true")
+            px = 0 if hidden else _col_px(float(_attr(col, "width") or 0))
+            for i in range(int(_attr(col, "min")) - 1, min(int(_attr(col, "max")), 16384)):
+                self.cols[i] = px
+        self.rows: dict[int, int] = {}
+        for row in re.findall(r"<row\b[^>]*>", xml):
+            if _attr(row, "hidden") in ("1", "true"):
+                self.rows[int(_attr(row, "r")) - 1] = 0
+            elif _attr(row, "ht"):
+                self.rows[int(_attr(row, "r")) - 1] = round(float(_attr(row, "ht")) * 4 / 3)
+
+    def x(self, col: int) -> int:
+        return sum(self.cols.get(i, self.col_px) for i in range(col))
+
+    def y(self, row: int) -> int:
+        return sum(self.rows.get(i, self.row_px) for i in range(row))
+
+
+def _col_px(width: float) -> int:
+    """Pixels of a stored <col width> (characters of Calibri 11, max digit width 7 px)."""
+    return int(((256 * width + int(128 / 7)) / 256) * 7)
+
+
+# -- VML ----------------------------------------------------------------------------------------
+
+def _idmap_blocks(root: ET.Element) -> set[int]:
+    """The 1024-id blocks a VML part owns (``<o:idmap data="1,2">``)."""
+    el = root.find(f".//{{{NS_O}}}idmap")
+    data = el.get("data", "") if el is not None else ""
+    return {int(b) for b in re.split(r"[,\s]+", data) if b}
+
+
+def _new_ids(own: list[int], used: set[int], count: int, blocks: set) -> list[int]:
+    """``count`` shape ids above the part's highest, inside its blocks; claim new blocks if full."""
+    floor, ids, own = max(used, default=0), [], list(own)
+    if not own:
+        own.append(max(blocks, default=0) + 1)
+        blocks.add(own[0])
+    b = 0
+    while len(ids) < count:
+        if b == len(own):
+            own.append(max(blocks) + 1)
+            blocks.add(own[-1])
+        lo = own[b] * 1024 + 1
+        ids += list(range(max(lo, floor + 1), lo + 1024))[:count - len(ids)]
+        b += 1
+    return ids
+
+
+def _normalise_vml(root: ET.Element) -> str:
+    """Re-serialise a VML part with Excel's v:/o:/x: prefixes (registers them in ElementTree)."""
+    for prefix, uri in (("v", NS_V), ("o", NS_O), ("x", NS_X)):
+        ET.register_namespace(prefix, uri)
+    return ET.tostring(root, encoding="unicode")
+
+
+# -- small helpers ------------------------------------------------------------------------------
+
+def _cells(ref: str) -> tuple[tuple[int, int], tuple[int, int]]:
+    """'D4:G4' -> ((3, 3), (6, 3)): zero-based (col, row) of the top-left and bottom-right."""
+    ends = ref.upper().split(":")
+    if len(ends) > 2 or not all(_CELL.match(e) for e in ends):
+        raise ValueError(f"anchor must be a range like 'D4:G4', got {ref!r}")
+    a, b = (_cell(e) for e in (ends if len(ends) == 2 else ends * 2))
+    return (min(a[0], b[0]), min(a[1], b[1])), (max(a[0], b[0]), max(a[1], b[1]))
+
+
+def _cell(ref: str) -> tuple[int, int]:
+    letters, digits = _CELL.match(ref).groups()
+    col = 0
+    for ch in letters:
+        col = col * 26 + ord(ch) - 64
+    return col - 1, int(digits) - 1
+
+
+def _link(c: ScrollBar) -> str:
+    """The linked cell as Excel writes a formula reference: ``MassSpring!$T$4``."""
+    col, row = _CELL.match(c.link.upper()).groups()
+    sheet = c.sheet
+    if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_.]*", sheet) or re.fullmatch(
+            r"(?i)[A-Z]{1,3}[0-9]+|R[0-9]*C[0-9]*|R|C|TRUE|FALSE", sheet):
+        sheet = "'" + sheet.replace("'", "''") + "'"
+    return f"{sheet}!${col}${row}"
+
+
+def _xdr(col: int, row: int) -> str:
+    return (f"<xdr:col>{col}</xdr:col><xdr:colOff>0</xdr:colOff>"
+            f"<xdr:row>{row}</xdr:row><xdr:rowOff>0</xdr:rowOff>")
+
+
+def _attr(tag: str, name: str) -> str | None:
+    m = re.search(rf'\s{re.escape(name)}="([^"]*)"', tag)
+    return m.group(1) if m else None
+
+
+def _esc(text: str) -> str:
+    return escape(text, {'"': "&quot;"})
+
+
+def _pt(px: int) -> str:
+    return f"{px * 0.75:.2f}".rstrip("0").rstrip(".")
