@@ -115,7 +115,7 @@ def add_scroll_bars(package: bytes, controls: list[ScrollBar], *, x14: bool = Tr
         if c.sheet not in sheets:
             raise ValueError(f"no sheet named {c.sheet!r}; sheets: {list(sheets)}")
     blocks = {b for name, data in parts.items() if name.endswith(".vml")
-              for b in _idmap_blocks(ET.fromstring(data))}
+              for b in _idmap_blocks(_parse_vml(data))}
     for sheet, part in sheets.items():  # workbook order: new parts get a fixed order
         mine = [c for c in controls if c.sheet == sheet]
         if mine:
@@ -164,7 +164,7 @@ def _add_to_sheet(parts: dict, sheet_part: str, controls: list[ScrollBar], block
 
 def _merge_vml(vml: str, controls: list[ScrollBar], grid, blocks: set) -> tuple[str, list[int]]:
     """Append the scroll-bar shapes to a VML part; return it and the new numeric shape ids."""
-    root = ET.fromstring(vml.encode("utf-8"))
+    root = _parse_vml(vml.encode("utf-8"))
     head = re.search(r"<xml\b[^>]*>", vml).group(0)
     prefixes = dict(re.findall(r'xmlns:(\w+)="([^"]*)"', head))
     if any(prefixes.get(p) != uri for p, uri in (("v", NS_V), ("o", NS_O), ("x", NS_X))):
@@ -382,6 +382,11 @@ def _col_px(width: float) -> int:
 
 
 # -- VML ----------------------------------------------------------------------------------------
+
+def _parse_vml(data: bytes) -> ET.Element:
+    """Parse VML, tolerating the unclosed HTML ``<br>`` Excel's VML writer leaves in text boxes."""
+    return ET.fromstring(re.sub(rb"<br\s*>", b"<br/>", data, flags=re.I))
+
 
 def _idmap_blocks(root: ET.Element) -> set[int]:
     """The 1024-id blocks a VML part owns (``<o:idmap data="1,2">``)."""

@@ -14,7 +14,8 @@ from pathlib import Path
 import xlsxwriter
 
 from .params import Params
-from .sheets import Sheet, mass_spring
+from . import charts
+from .sheets import Sheet, mass_spring, time_state
 
 # Fixed so that two builds with the same inputs are byte-identical.
 DOCUMENT_DATE = _dt.datetime(2010, 1, 1)
@@ -36,12 +37,14 @@ STYLES: dict[str, dict] = {
 }
 NA_STYLE = {"font_color": "#BFBFBF"}  # #N/A chart gaps, shown discreetly
 
-COLUMN_WIDTHS = {"MassSpring": {"A": 10, "L": 9, "M": 9}}
+COLUMN_WIDTHS = {"MassSpring": {"A": 10, "Q": 9, "S": 6}}
 
 
 def build(params: Params | None = None) -> list[Sheet]:
     """The sheets of the workbook for `params` (the paper's figure 2 by default)."""
-    return [mass_spring.build(params or Params())]
+    params = params or Params()
+    ms = mass_spring.build(params)
+    return [ms, time_state.build(params, ms)]
 
 
 def write(sheets: list[Sheet], target) -> None:
@@ -63,6 +66,7 @@ def write(sheets: list[Sheet], target) -> None:
                 ws.write_number(cell.row, cell.col, cell.content, fmt)
         for span in sheet.data.get("na_ranges", ()):
             ws.conditional_format(span, {"type": "errors", "format": wb.add_format(NA_STYLE)})
+        charts.add(wb, ws, sheet)
     wb.close()
 
 

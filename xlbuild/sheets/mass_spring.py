@@ -2,7 +2,7 @@
 columns and the spring's geometry, each formula with the value the model computes for it.
 
 The formulas are the lesson: they are written as a student would type them, with the paper's
-eq. 13 verbatim as the under-damped branch and the other regimes branching on c² − 4mk (M4).
+eq. 13 verbatim as the under-damped branch and the other regimes branching on c² − 4mk (R4).
 """
 from __future__ import annotations
 
