@@ -10,6 +10,26 @@ from .params import SPECS, ParameterError, Params, check
 
 EXIT_USAGE = 2
 
+# chart axis overrides: option --NAME-axis, what it bounds, unit
+AXES = (("t", "time", "s"), ("u", "displacement", "m"), ("v", "velocity", "m/s"))
+AXIS_HELP = {"t": "0 to", "u": "−MAX to", "v": "−MAX to"}
+AXIS_LIMIT = 1e6
+
+
+def _axis(name: str, value: str | None) -> float | None:
+    """A chart bound from the CLI: a positive finite number up to AXIS_LIMIT, or None (auto)."""
+    if value is None:
+        return None
+    unit = dict((n, u) for n, _, u in AXES)[name]
+    want = f"--{name}-axis must be a number greater than 0 and at most {AXIS_LIMIT:.0f} {unit}"
+    try:
+        x = float(value)
+    except ValueError:
+        raise ParameterError(f"{want}; got {value!r}") from None
+    if not 0 < x <= AXIS_LIMIT:  # also refuses NaN
+        raise ParameterError(f"{want}; got {value}")
+    return x
+
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # one line, not argparse's usage + message
@@ -30,6 +50,10 @@ def parser() -> argparse.ArgumentParser:
             default=None,
             help=f"{spec.label} in {spec.unit}, {spec.describe_range()} (default {spec.default:g})",
         )
+    for name, what, unit in AXES:
+        p.add_argument(f"--{name}-axis", metavar="MAX", default=None,
+                       help=f"fix the charts' {what} axis at {AXIS_HELP[name]} MAX {unit} "
+                       "(default: from the parameters, see README)")
     p.add_argument("-o", "--output", metavar="PATH", default="mass_spring.xlsx",
                    help="where to write the workbook (default mass_spring.xlsx)")
     p.add_argument("--version", action="version", version=f"xlbuild {__version__}")
@@ -38,7 +62,7 @@ def parser() -> argparse.ArgumentParser:
 
 def _join_values(argv: list[str]) -> list[str]:
     """'--u0 -1e-3' -> '--u0=-1e-3': argparse would take '-1e-3' or '-inf' for an option."""
-    valued = {f"--{n}" for n in SPECS} | {"-o", "--output"}
+    valued = {f"--{n}" for n in SPECS} | {f"--{n}-axis" for n, _, _ in AXES} | {"-o", "--output"}
     out, i = [], 0
     while i < len(argv):
         if argv[i] in valued and i + 1 < len(argv) and argv[i + 1].startswith("-"):
@@ -55,6 +79,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         values = {n: check(n, getattr(args, n)) for n in SPECS if getattr(args, n) is not None}
         params = Params(**values)
+        bounds = {f"{n}_max": _axis(n, getattr(args, f"{n}_axis")) for n, _, _ in AXES}
     except ParameterError as e:
         print(f"xlbuild: error: {e}", file=sys.stderr)
         return EXIT_USAGE
@@ -67,9 +92,9 @@ def main(argv: list[str] | None = None) -> int:
               file=sys.stderr)
         return EXIT_USAGE
 
-    from . import model, workbook  # after validation: a bad option costs no NumPy import
+    from . import charts, model, workbook  # after validation: bad input costs no NumPy import
 
-    workbook.save(params, out)
+    workbook.save(params, out, charts.Axes(**bounds))
     m, c, k = params.m, params.c, params.k
     print(f"{out}: {model.regime(m, c, k)}, ω = {model.omega(m, c, k):.4g} rad/s, "
           f"α = {model.alpha(m, c):.4g} 1/s")

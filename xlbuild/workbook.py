@@ -37,13 +37,17 @@ STYLES: dict[str, dict] = {
 }
 NA_STYLE = {"font_color": "#BFBFBF"}  # #N/A chart gaps, shown discreetly
 
+# What a page (and a rendered PNG) shows: the paper's cells, the blocks beside them, the charts.
+PRINT_AREAS = {"MassSpring": "A1:AM38"}
+
 COLUMN_WIDTHS = {"MassSpring": {"A": 10, "Q": 9, "S": 6}}
 
 
-def build(params: Params | None = None) -> list[Sheet]:
+def build(params: Params | None = None, axes: charts.Axes | None = None) -> list[Sheet]:
     """The sheets of the workbook for `params` (the paper's figure 2 by default)."""
     params = params or Params()
     ms = mass_spring.build(params)
+    ms.data["axes"] = axes or charts.Axes()
     return [ms, time_state.build(params, ms)]
 
 
@@ -67,6 +71,9 @@ def write(sheets: list[Sheet], target) -> None:
         for span in sheet.data.get("na_ranges", ()):
             ws.conditional_format(span, {"type": "errors", "format": wb.add_format(NA_STYLE)})
         charts.add(wb, ws, sheet)
+        ws.print_area(PRINT_AREAS.get(sheet.name, "A1:Z40"))
+        ws.set_landscape()
+        ws.fit_to_pages(1, 1)
     wb.close()
 
 
@@ -76,11 +83,11 @@ def _umask() -> int:
     return mask
 
 
-def save(params: Params, path: str | os.PathLike) -> Path:
+def save(params: Params, path: str | os.PathLike, axes: charts.Axes | None = None) -> Path:
     """Build the workbook for `params` and write it to `path` atomically; return the path."""
     path = Path(path)
     buf = io.BytesIO()
-    write(build(params), buf)
+    write(build(params, axes), buf)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
     try:
         with os.fdopen(fd, "wb") as f:

@@ -7,10 +7,35 @@ from the build's parameters (paper section 3: "special attention to the scale").
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 BLUE = "#1F5FBF"  # static curves (flag F9 = 0)
 ORANGE = "#F28E1C"  # animated trace (flag F9 = 1)
 GREY = "#7F7F7F"
+
+
+@dataclass(frozen=True)
+class Axes:
+    """Fixed axis bounds of sheet 1's charts: t from 0 to t_max, u and v symmetric about 0.
+
+    None means automatic: t_max the last time, and the energy bounds
+    |u| ≤ √(u0² + m·v0²/k), |v| ≤ √(v0² + k·u0²/m) (the energy ½mv² + ½ku² never grows),
+    with 10 % margin, rounded up to a round number.
+    """
+
+    t_max: float | None = None
+    u_max: float | None = None
+    v_max: float | None = None
+
+    def resolve(self, p, t_end: float) -> "Axes":
+        """Fill the automatic bounds from parameters `p` and the last time `t_end`."""
+        u_bound = math.sqrt(p.u0**2 + p.m * p.v0**2 / p.k)
+        v_bound = math.sqrt(p.v0**2 + p.k * p.u0**2 / p.m)
+        return Axes(
+            self.t_max or nice_bound(t_end),
+            self.u_max or symmetric_bound(1.1 * u_bound),
+            self.v_max or symmetric_bound(1.1 * v_bound),
+        )
 
 
 def nice_bound(x: float) -> float:
@@ -24,15 +49,47 @@ def nice_bound(x: float) -> float:
     return 10 * p
 
 
-def line_series(sheet: str, x: str, y: str, colour: str, name: str, width: float = 1.5) -> dict:
-    """A scatter series drawn as a line without markers, over ranges like 'B13:B513'."""
-    return {
+def _step_125(x: float) -> float:
+    """The smallest of 1, 2, 2.5, 5 times a power of ten that is ≥ x."""
+    p = 10 ** math.floor(math.log10(x))
+    return next(f * p for f in (1, 2, 2.5, 5, 10) if f * p >= x * (1 - 1e-12))
+
+
+def tick_step(bound: float) -> float:
+    """Grid step for an axis from −bound to bound: a round step dividing bound 2 to 5 times."""
+    p = 10 ** math.floor(math.log10(bound))
+    for step in sorted((f * p * e for f in (1, 2, 2.5, 5) for e in (0.1, 1)), reverse=True):
+        n = bound / step
+        if 2 <= n <= 5 and abs(n - round(n)) < 1e-9:
+            return step
+    return _step_125(bound / 2.5)
+
+
+def symmetric_bound(x: float) -> float:
+    """A round bound ≥ x that is a whole number of round grid steps (ticks on round numbers)."""
+    step = _step_125(x / 2.5)
+    return math.ceil(x / step * (1 - 1e-12)) * step
+
+
+def line_series(sheet, x: str, y: str, colour: str, name: str, width: float = 1.5) -> dict:
+    """A scatter series drawn as a line without markers, over ranges like 'B13:B513' of `sheet`
+    (a sheets.Sheet, or its name).
+
+    Given the Sheet, the series' cached points are the cells' cached values with #N/A left out,
+    so a previewer draws the gaps that Excel draws; XlsxWriter alone would cache #N/A as 0.
+    """
+    name_of = getattr(sheet, "name", sheet)
+    spec = {
         "name": name,
-        "categories": f"='{sheet}'!{x}",
-        "values": f"='{sheet}'!{y}",
+        "categories": f"='{name_of}'!{x}",
+        "values": f"='{name_of}'!{y}",
         "line": {"color": colour, "width": width},
         "marker": {"type": "none"},
     }
+    if hasattr(sheet, "values"):
+        spec["categories_data"] = sheet.values(x)
+        spec["values_data"] = sheet.values(y)
+    return spec
 
 
 def axis(title: str, lo: float, hi: float, major: float | None = None, **extra) -> dict:

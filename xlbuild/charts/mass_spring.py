@@ -1,8 +1,97 @@
-"""Sheet 1 charts: time–displacement, state curve, the spring with its mass, and energy."""
+"""Sheet 1 charts (paper figures 4, 6, 12): time–displacement, the state curve, the spring with
+its mass, and energy (beyond the paper).
+
+Each static curve is blue; each animated trace (columns F, H:I, #N/A beyond the current time or
+while flag F9 = 0) is orange over it. Axes are fixed so that a change of parameter shows as a
+change of curve, not of axis labels.
+"""
 from __future__ import annotations
 
-SHEET = "MassSpring"
+from ..layout import MASS_SPRING as L
+from . import BLUE, GREY, ORANGE, Axes, axis, line_series, nice_bound, tick_step
+
+SHEET = L.name
+ANCHOR = "U2"  # right of every paper cell and of the beyond-the-paper blocks (Q:S)
+# (x offset, y offset, width, height) in pixels from ANCHOR
+PLACES = {
+    "time": (0, 0, 520, 280),
+    "state": (530, 0, 330, 280),
+    "spring": (870, 0, 230, 570),
+    "energy": (0, 290, 520, 280),
+}
+PLOT = {"x": 0.16, "y": 0.12, "width": 0.78, "height": 0.72}  # inner plot area, fractions
+
+
+def _chart(workbook, title: str):
+    ch = workbook.add_chart({"type": "scatter", "subtype": "straight"})
+    ch.set_title({"name": title, "name_font": {"size": 10, "bold": True}})
+    ch.set_legend({"none": True})
+    ch.set_plotarea({"layout": PLOT})
+    return ch
+
+
+def _insert(worksheet, chart, place: str) -> None:
+    x, y, w, h = PLACES[place]
+    chart.set_size({"width": w, "height": h})
+    worksheet.insert_chart(ANCHOR, chart, {"x_offset": x, "y_offset": y, "object_position": 3})
 
 
 def add(workbook, worksheet, sheet) -> None:
-    """Insert sheet 1's charts."""
+    """Insert sheet 1's four charts, their axes fixed from the build's parameters."""
+    tab = L.tables["table"]
+    span = tab.span
+    axes: Axes = sheet.data.get("axes") or Axes()
+    ax = axes.resolve(sheet.data["params"], float(sheet.data["t"][-1]))
+
+    time = _chart(workbook, "Time–displacement")
+    time.add_series(line_series(sheet, span("t"), span("u"), BLUE, "u(t)"))
+    time.add_series(line_series(sheet, span("t"), span("anim_u"), ORANGE, "u(t), animated", 2.25))
+    time.set_x_axis(axis("t (s)", 0, ax.t_max, nice_bound(ax.t_max / 5)))
+    time.set_y_axis(axis("u (m)", -ax.u_max, ax.u_max, tick_step(ax.u_max)))
+    _insert(worksheet, time, "time")
+
+    state = _chart(workbook, "State curve (u, v)")
+    state.add_series(line_series(sheet, span("u"), span("v"), BLUE, "state"))
+    state.add_series(line_series(sheet, span("anim_state_u"), span("anim_state_v"), ORANGE,
+                                 "state, animated", 2.25))
+    state.set_x_axis(axis("u (m)", -ax.u_max, ax.u_max, tick_step(ax.u_max)))
+    state.set_y_axis(axis("v (m/s)", -ax.v_max, ax.v_max, tick_step(ax.v_max)))
+    _insert(worksheet, state, "state")
+
+    _spring_chart(workbook, worksheet, sheet, ax)
+
+    ek, ep, total = sheet.data["energy"]
+    energy = _chart(workbook, "Energy")
+    energy.set_legend({"position": "top", "font": {"size": 8}})
+    for name, col, colour in (("kinetic ½mv²", "kinetic", "#2CA02C"),
+                              ("potential ½ku²", "potential", "#9467BD"),
+                              ("total", "energy", "#000000")):
+        energy.add_series(line_series(sheet, span("t"), span(col), colour, name))
+    energy.set_x_axis(axis("t (s)", 0, ax.t_max, nice_bound(ax.t_max / 5)))
+    e_max = nice_bound(1.05 * float(total[0]))
+    energy.set_y_axis(axis("E (J)", 0, e_max, nice_bound(e_max / 4)))
+    _insert(worksheet, energy, "energy")
+
+
+def _spring_chart(workbook, worksheet, sheet, ax: Axes) -> None:
+    """The spring through its vertices, the mass a square at vertex 0 (its centre), axes of equal
+    scale so that the spring stretches and compresses while the axes stay put."""
+    vert = L.tables["vertices"]
+    L0 = L.constants["spring"]["L0"]
+    _, _, w, h = PLACES["spring"]
+    y_lo = -nice_bound(ax.u_max + 0.1 * L0)  # room for the mass at the lowest reach
+    y_hi = nice_bound(1.1 * L0)
+    px_per_unit = PLOT["height"] * h / (y_hi - y_lo)
+    x_half = PLOT["width"] * w / px_per_unit / 2
+
+    ch = _chart(workbook, "Spring")
+    ch.add_series(line_series(sheet, vert.span("x"), vert.span("y"), GREY, "spring", 1.75))
+    mass = line_series(sheet, vert.cell("x", 0), vert.cell("y", 0), BLUE, "mass")
+    side = max(6, min(40, round(0.1 * L0 * px_per_unit * 0.75 * 1.6)))  # ≈ the spring's width
+    mass.update(line={"none": True}, marker={"type": "square", "size": side,
+                "fill": {"color": BLUE}, "border": {"color": "#0B2E66"}})
+    ch.add_series(mass)
+    ch.set_x_axis(axis("x (m)", -x_half, x_half, None, visible=False, crossing=-x_half,
+                       major_gridlines={"visible": False}))
+    ch.set_y_axis(axis("y (m)", y_lo, y_hi, nice_bound((y_hi - y_lo) / 6)))
+    _insert(worksheet, ch, "spring")

@@ -43,6 +43,25 @@ class Sheet:
     cells: list[Cell] = field(default_factory=list)
     data: dict = field(default_factory=dict)
 
+    def values(self, span: str) -> list:
+        """The values a range shows, top to bottom then left to right: a formula's cached value,
+        a number, or None for an empty or #N/A cell (what a chart's cache leaves out)."""
+        first, _, last = span.partition(":")
+        (r0, c0), (r1, c1) = rc(first), rc(last or first)
+        grid = self._grid()
+        out = []
+        for c in range(c0, c1 + 1):
+            for r in range(r0, r1 + 1):
+                cell = grid.get((r, c))
+                v = None if cell is None else cell.value if cell.is_formula else cell.content
+                out.append(None if isinstance(v, str) else float(v) if v is not None else None)
+        return out
+
+    def _grid(self) -> dict:
+        if len(getattr(self, "_index", ())) != len(self.cells):
+            self._index = {(c.row, c.col): c for c in self.cells}
+        return self._index
+
     def put(self, cell: str, content, value=None, style=None) -> None:
         r, c = rc(cell)
         self.cells.append(Cell(r, c, content, value, style))

@@ -102,7 +102,7 @@ def build(p: Params) -> Sheet:
     dtref = L.ref("dt")
     show = t <= now if flag == 1 else np.zeros(tab.rows, dtype=bool)
     # one formula text per column, with {r} for the row (and {p} for the row above)
-    cols = {n: tab.columns[n] for n in ("t", "u", "v", "anim_u", "anim_state_u", "anim_state_v")}
+    cols = dict(tab.columns)
     tcol, ucol, vcol = cols["t"], cols["u"], cols["v"]
     cond = f"AND({fref}=1,{tcol}{{r}}<={tref})"
     text = {
@@ -112,7 +112,12 @@ def build(p: Params) -> Sheet:
         "anim_u": f"=IF({cond},{ucol}{{r}},NA())",
         "anim_state_u": f"=IF({cond},{ucol}{{r}},NA())",
         "anim_state_v": f"=IF({cond},{vcol}{{r}},NA())",
+        "kinetic": f"=0.5*{L.ref('m')}*{vcol}{{r}}^2",
+        "potential": f"=0.5*{L.ref('k')}*{ucol}{{r}}^2",
+        "energy": f"={cols['kinetic']}{{r}}+{cols['potential']}{{r}}",
     }
+    ek, ep = 0.5 * p.m * v**2, 0.5 * p.k * u**2
+    energy = ek + ep
     index = {n: col_index(c) for n, c in cols.items()}
     cells = sh.cells
     for i in range(tab.rows):
@@ -120,7 +125,8 @@ def build(p: Params) -> Sheet:
         row = r - 1
         shown = bool(show[i])
         values = {"t": t[i], "u": u[i], "v": v[i], "anim_u": u[i] if shown else NA,
-                  "anim_state_u": u[i] if shown else NA, "anim_state_v": v[i] if shown else NA}
+                  "anim_state_u": u[i] if shown else NA, "anim_state_v": v[i] if shown else NA,
+                  "kinetic": ek[i], "potential": ep[i], "energy": energy[i]}
         for name, tpl in text.items():
             if name == "t" and i == 0:
                 cells.append(Cell(row, index["t"], 0.0, None, "table"))
@@ -166,5 +172,6 @@ def build(p: Params) -> Sheet:
                 sh.put(cell, content, style="geometry")
 
     anim = [tab.span(n) for n in ("anim_u", "anim_state_u", "anim_state_v")]
-    sh.data.update(t=t, u=u, v=v, now=now, flag=flag, spring=s, na_ranges=anim)
+    sh.data.update(params=p, t=t, u=u, v=v, energy=(ek, ep, energy), now=now, flag=flag,
+                   spring=s, na_ranges=anim)
     return sh
