@@ -521,8 +521,9 @@ def _trim(rows: Rows) -> Rows:
 
 # -- pictures --------------------------------------------------------------------------------
 
-def render_png(path: Path | str, outdir: Path | str, *, recalc: bool = False) -> list[Path]:
-    """Print the workbook with LibreOffice to PDF, rasterise it at 80 dpi; the page PNGs in order.
+def render_png(path: Path | str, outdir: Path | str, *, recalc: bool = False,
+               dpi: int = 80) -> list[Path]:
+    """Print the workbook with LibreOffice to PDF, rasterise it at `dpi`; the page PNGs in order.
 
     Writes ``<stem>.pdf`` and ``<stem>-<page>.png`` to ``outdir``, replacing that stem's old pages.
     """
@@ -540,7 +541,7 @@ def render_png(path: Path | str, outdir: Path | str, *, recalc: bool = False) ->
         if not pdf.is_file():
             raise SpreadsheetProgramError("soffice wrote no PDF", LAST_RUN.get("soffice"))
         shutil.copyfile(pdf, outdir / f"{stem}.pdf")
-    _run("pdftoppm", ["-png", "-r", "80", str(outdir / f"{stem}.pdf"), str(outdir / stem)],
+    _run("pdftoppm", ["-png", "-r", str(dpi), str(outdir / f"{stem}.pdf"), str(outdir / stem)],
          SOFFICE_TIMEOUT, {})
     pages = sorted((p for p in outdir.glob(f"{glob_escape(stem)}-*.png")
                     if re.fullmatch(re.escape(stem) + r"-\d+\.png", p.name)),

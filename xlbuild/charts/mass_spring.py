@@ -8,7 +8,8 @@ change of curve, not of axis labels.
 from __future__ import annotations
 
 from ..layout import MASS_SPRING as L
-from . import BLUE, GREY, ORANGE, Axes, axis, line_series, nice_bound, tick_step
+from . import (BLUE, GREY, ORANGE, Axes, axis, line_series, nice_bound, symmetric_bound,
+               tick_step)
 
 SHEET = L.name
 ANCHOR = "U2"  # right of every paper cell and of the beyond-the-paper blocks (Q:S)
@@ -22,11 +23,11 @@ PLACES = {
 PLOT = {"x": 0.16, "y": 0.12, "width": 0.78, "height": 0.72}  # inner plot area, fractions
 
 
-def _chart(workbook, title: str):
+def _chart(workbook, title: str, plot: dict = PLOT):
     ch = workbook.add_chart({"type": "scatter", "subtype": "straight"})
     ch.set_title({"name": title, "name_font": {"size": 10, "bold": True}})
     ch.set_legend({"none": True})
-    ch.set_plotarea({"layout": PLOT})
+    ch.set_plotarea({"layout": plot})
     return ch
 
 
@@ -61,15 +62,15 @@ def add(workbook, worksheet, sheet) -> None:
     _spring_chart(workbook, worksheet, sheet, ax)
 
     ek, ep, total = sheet.data["energy"]
-    energy = _chart(workbook, "Energy")
-    energy.set_legend({"position": "top", "font": {"size": 8}})
+    energy = _chart(workbook, "Energy", dict(PLOT, height=0.64))  # room for the legend below
+    energy.set_legend({"position": "bottom", "font": {"size": 8}})
     for name, col, colour in (("kinetic ½mv²", "kinetic", "#2CA02C"),
                               ("potential ½ku²", "potential", "#9467BD"),
                               ("total", "energy", "#000000")):
         energy.add_series(line_series(sheet, span("t"), span(col), colour, name))
     energy.set_x_axis(axis("t (s)", 0, ax.t_max, nice_bound(ax.t_max / 5)))
-    e_max = nice_bound(1.05 * float(total[0]))
-    energy.set_y_axis(axis("E (J)", 0, e_max, nice_bound(e_max / 4)))
+    e_max = symmetric_bound(1.1 * float(total[0]))  # the energy never exceeds its start
+    energy.set_y_axis(axis("E (J)", 0, e_max, tick_step(e_max)))
     _insert(worksheet, energy, "energy")
 
 

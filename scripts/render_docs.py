@@ -1,0 +1,51 @@
+"""Render the README's pictures: the charts of sheet 1 for the paper's parameter studies
+(figures 13–15) and the default workbook, as LibreOffice draws them, into docs/.
+
+Run: python scripts/render_docs.py   (needs soffice, pdftoppm and ImageMagick's convert)
+"""
+from __future__ import annotations
+
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "tests"))
+
+from spreadsheets import render_png  # noqa: E402  the test harness: one way to render
+
+from xlbuild.params import Params  # noqa: E402
+from xlbuild.workbook import save  # noqa: E402
+
+FIG2 = dict(m=5.1, c=2.3, k=250, u0=1.9, v0=1.6)
+STUDIES = {
+    "default": FIG2,
+    "figure13a_k8": dict(FIG2, k=8),
+    "figure13b_k37": dict(FIG2, k=37),
+    "figure14a_c0.3": dict(FIG2, c=0.3),
+    "figure14b_c0": dict(FIG2, c=0),
+    "figure15a_u0pos_v0zero": dict(FIG2, u0=1.9, v0=0),
+    "figure15b_u0neg_v0pos": dict(FIG2, u0=-1.9, v0=6),
+    "overdamped_c3sqrtmk": dict(FIG2, c=3 * (5.1 * 250) ** 0.5),
+}
+CHARTS_FROM = 0.515  # sheet 1's charts start this far across the printed page (column U)
+
+
+def main() -> None:
+    docs = REPO / "docs"
+    docs.mkdir(exist_ok=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, params in STUDIES.items():
+            path = save(Params(**params), Path(tmp) / f"{name}.xlsx")
+            page = render_png(path, tmp, dpi=220)[0]
+            out = docs / f"charts_{name}.png"
+            subprocess.run(["convert", str(page), "-gravity", "East", "-crop",
+                            f"{round((1 - CHARTS_FROM) * 100)}%x100%+0+0", "+repage", "-trim",
+                            "+repage", "-bordercolor", "white", "-border", "6", str(out)],
+                           check=True)
+            print(out.relative_to(REPO))
+
+
+if __name__ == "__main__":
+    main()
