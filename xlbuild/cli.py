@@ -54,8 +54,12 @@ def parser() -> argparse.ArgumentParser:
         p.add_argument(f"--{name}-axis", metavar="MAX", default=None,
                        help=f"fix the charts' {what} axis at {AXIS_HELP[name]} MAX {unit} "
                        "(default: from the parameters, see README)")
-    p.add_argument("-o", "--output", metavar="PATH", default="mass_spring.xlsx",
-                   help="where to write the workbook (default mass_spring.xlsx)")
+    p.add_argument("-o", "--output", metavar="PATH", default=None,
+                   help="where to write the workbook: .xlsx (no macros), or .xlsm for the "
+                   "Animation button and its macro (default mass_spring.xlsx)")
+    p.add_argument("--macros", action="store_true",
+                   help="write the .xlsm variant with the Animation button "
+                   "(default output mass_spring.xlsm)")
     p.add_argument("--version", action="version", version=f"xlbuild {__version__}")
     return p
 
@@ -83,9 +87,11 @@ def main(argv: list[str] | None = None) -> int:
     except ParameterError as e:
         print(f"xlbuild: error: {e}", file=sys.stderr)
         return EXIT_USAGE
-    out = Path(args.output)
-    if out.suffix.lower() != ".xlsx":
-        print(f"xlbuild: error: -o/--output must end in .xlsx; got {str(out)!r}", file=sys.stderr)
+    out = Path(args.output or ("mass_spring.xlsm" if args.macros else "mass_spring.xlsx"))
+    suffix = out.suffix.lower()
+    if suffix not in (".xlsx", ".xlsm") or (args.macros and suffix != ".xlsm"):
+        want = ".xlsm (--macros)" if args.macros else ".xlsx or .xlsm"
+        print(f"xlbuild: error: -o/--output must end in {want}; got {str(out)!r}", file=sys.stderr)
         return EXIT_USAGE
     if not out.parent.is_dir():
         print(f"xlbuild: error: -o/--output: folder {str(out.parent)!r} does not exist",
@@ -94,7 +100,7 @@ def main(argv: list[str] | None = None) -> int:
 
     from . import charts, model, workbook  # after validation: bad input costs no NumPy import
 
-    workbook.save(params, out, charts.Axes(**bounds))
+    workbook.save(params, out, charts.Axes(**bounds), macros=suffix == ".xlsm")
     m, c, k = params.m, params.c, params.k
     print(f"{out}: {model.regime(m, c, k)}, ω = {model.omega(m, c, k):.4g} rad/s, "
           f"α = {model.alpha(m, c):.4g} 1/s")

@@ -88,6 +88,7 @@ class ScrollBar:
     value: int = 0
     horizontal: bool = True
     name: str = ""
+    macro: str = ""       # a macro the bar runs when moved (.xlsm), e.g. "ResetAnimation"
 
     def __post_init__(self) -> None:
         _cells(self.anchor)
@@ -210,8 +211,17 @@ def _vml_shape(c: ScrollBar, sid: int, z: int, grid) -> str:
         f"<x:Anchor>{c1}, 0, {r1}, 0, {c2 + 1}, 0, {r2 + 1}, 0</x:Anchor>"
         f"<x:FmlaLink>{_esc(_link(c))}</x:FmlaLink><x:Val>{c.value}</x:Val>"
         f"<x:Min>{c.min}</x:Min><x:Max>{c.max}</x:Max><x:Inc>{c.inc}</x:Inc>"
-        f"<x:Page>{c.page}</x:Page>{horiz}<x:Dx>{DX}</x:Dx></x:ClientData></v:shape>"
+        f"<x:Page>{c.page}</x:Page>{horiz}<x:Dx>{DX}</x:Dx>{_macro_vml(c)}</x:ClientData></v:shape>"
     )
+
+
+def _macro_vml(c: ScrollBar) -> str:
+    """The bar's assigned macro, as Excel writes it for XlsxWriter's buttons: [0]!Name."""
+    return f"<x:FmlaMacro>[0]!{_esc(c.macro)}</x:FmlaMacro>" if c.macro else ""
+
+
+def _macro_attr(c: ScrollBar) -> str:
+    return f' fmlaMacro="[0]!{_esc(c.macro)}"' if c.macro else ""
 
 
 def _add_x14(parts: dict, sheet_part: str, xml: str, controls: list[ScrollBar],
@@ -224,7 +234,8 @@ def _add_x14(parts: dict, sheet_part: str, xml: str, controls: list[ScrollBar],
         parts[prop] = (
             '<?xml version="1.0" encoding="UTF-8" standalone="yes"?>\n'
             f'<formControlPr xmlns="{NS_X14}" objectType="Scroll" dx="{DX}" '
-            f'fmlaLink="{_esc(_link(c))}"{horiz} inc="{c.inc}" max="{c.max}" min="{c.min}" '
+            f'fmlaLink="{_esc(_link(c))}"{_macro_attr(c)}{horiz} inc="{c.inc}" max="{c.max}" '
+            f'min="{c.min}" '
             f'page="{c.page}" val="{c.value}"/>'
         ).encode("utf-8")
         _add_content_type(parts, f'<Override PartName="/{prop}" ContentType="{CT_CTRL_PROP}"/>')

@@ -14,7 +14,10 @@ from pathlib import Path
 import xlsxwriter
 
 from .params import Params
-from . import charts
+from dataclasses import replace
+
+from . import charts, controls, sliders, vba
+from .params import TEMPLATES
 from .sheets import Sheet, mass_spring, time_state
 
 # Fixed so that two builds with the same inputs are byte-identical.
@@ -34,11 +37,13 @@ STYLES: dict[str, dict] = {
     "table": {"num_format": "0.00"},
     "geometry": {"num_format": "0.00"},
     "index": {"num_format": "0", "align": "center"},
+    "label_left": {"bold": True},
+    "helper": {"num_format": "0", "font_color": "#7F7F7F", "border": 1, "border_color": "#BFBFBF"},
 }
 NA_STYLE = {"font_color": "#BFBFBF"}  # #N/A chart gaps, shown discreetly
 
 # What a page (and a rendered PNG) shows: the paper's cells, the blocks beside them, the charts.
-PRINT_AREAS = {"MassSpring": "A1:AM38"}
+PRINT_AREAS = {"MassSpring": "A1:AM47"}
 
 COLUMN_WIDTHS = {"MassSpring": {"A": 10, "Q": 9, "S": 6}}
 
@@ -51,13 +56,57 @@ def build(params: Params | None = None, axes: charts.Axes | None = None) -> list
     return [ms, time_state.build(params, ms)]
 
 
-def write(sheets: list[Sheet], target) -> None:
-    """Write `sheets` with XlsxWriter to a path or a binary file object."""
+BUTTON = sliders.SPEC["animation_button"]
+VBA_SOURCE = TEMPLATES / "vba" / "Animation.bas"
+
+
+def package(sheets: list[Sheet], macros: bool = False) -> bytes:
+    """The .xlsx bytes of `sheets` (.xlsm with `macros`): XlsxWriter's package plus the scroll
+    bars it cannot write; in the .xlsm every bar also runs the macro that resets the animation."""
+    buf = io.BytesIO()
+    write(sheets, buf, macros)
+    bars = [bar for sheet in sheets for bar in sheet.data.get("scroll_bars", ())]
+    if macros:
+        bars = [replace(bar, macro=BUTTON["on_scroll"]) for bar in bars]
+    return controls.add_scroll_bars(buf.getvalue(), bars) if bars else buf.getvalue()
+
+
+def animation_macro(sheets: list[Sheet]) -> str:
+    """templates/vba/Animation.bas with the workbook's own formulas filled in (ResetAnimation
+    puts them back after Animate has overwritten them with values)."""
+    ms, ts = sheets[0], sheets[1]
+    formulas = {
+        "time": ms.content("C9"), "flag": ms.content("F9"), "anim_u": ms.content("F13"),
+        "anim_state_u": ms.content("H13"), "anim_state_v": ms.content("I13"),
+        "state_x": ts.content("E13"), "state_y": ts.content("F13"), "state_z": ts.content("G13"),
+    }
+    missing = [k for k, v in formulas.items() if not isinstance(v, str)]
+    if missing:
+        raise ValueError(f"no formula for {missing} in the sheets")
+    vba_text = {k: v.replace('"', '""') for k, v in formulas.items()}
+    return VBA_SOURCE.read_text(encoding="cp1252").format_map(vba_text)
+
+
+def write(sheets: list[Sheet], target, macros: bool = False) -> None:
+    """Write `sheets` with XlsxWriter to a path or a binary file object (no scroll bars); with
+    `macros`, the VBA project and the Animation button too."""
     wb = xlsxwriter.Workbook(target, {"in_memory": True})
+    if macros:
+        modules = {"Animation": animation_macro(sheets)}
+        documents = {"ThisWorkbook": "workbook"}
+        documents.update({f"Sheet{i + 1}": "worksheet" for i in range(len(sheets))})
+        wb.add_vba_project(io.BytesIO(vba.build_vba_project(modules, document_modules=documents)),
+                           is_stream=True)
+        wb.set_vba_name("ThisWorkbook")
     wb.set_properties({"title": "Mass-spring system", "created": DOCUMENT_DATE})
     formats = {key: wb.add_format(spec) for key, spec in STYLES.items()}
-    for sheet in sheets:
+    for i, sheet in enumerate(sheets):
         ws = wb.add_worksheet(sheet.name)
+        if macros:
+            ws.set_vba_name(f"Sheet{i + 1}")
+            if sheet.name == BUTTON["sheet"]:
+                ws.insert_button(BUTTON["cell"], {k: BUTTON[k] for k in
+                                                  ("caption", "macro", "width", "height")})
         for col, width in COLUMN_WIDTHS.get(sheet.name, {}).items():
             ws.set_column(f"{col}:{col}", width)
         for cell in sheet.cells:
@@ -83,15 +132,20 @@ def _umask() -> int:
     return mask
 
 
-def save(params: Params, path: str | os.PathLike, axes: charts.Axes | None = None) -> Path:
-    """Build the workbook for `params` and write it to `path` atomically; return the path."""
+def save(params: Params, path: str | os.PathLike, axes: charts.Axes | None = None,
+         macros: bool | None = None) -> Path:
+    """Build the workbook for `params` and write it to `path` atomically; return the path.
+
+    `macros` (default: the path ends in .xlsm) adds the Animation button and its VBA project.
+    """
     path = Path(path)
-    buf = io.BytesIO()
-    write(build(params, axes), buf)
+    if macros is None:
+        macros = path.suffix.lower() == ".xlsm"
+    data = package(build(params, axes), macros)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
     try:
         with os.fdopen(fd, "wb") as f:
-            f.write(buf.getbuffer())
+            f.write(data)
         os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException:

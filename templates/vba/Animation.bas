@@ -45,3 +45,27 @@ Public Sub Animate()
         State.Cells(Line, 7).Value = State.Cells(Line, 3).Value
     Next Line
 End Sub
+
+' Put back the formulas that Animate replaced with values, so that the
+' scroll bars drive the curves and the spring again. With its formula
+' back, the flag F9 is 0 at the last time: the curves are blue, static.
+' Every scroll bar of the workbook runs this macro when it is moved.
+' (The formulas below are the workbook's own, filled in by xlbuild.)
+
+Public Sub ResetAnimation()
+    Dim Spring As Worksheet
+    Dim State As Worksheet
+
+    Set Spring = Worksheets("MassSpring")
+    Set State = Worksheets("TimeState")
+    If Spring.Range("F9").HasFormula Then Exit Sub  ' nothing to put back
+
+    Spring.Range("C9").Formula = "{time}"
+    Spring.Range("F9").Formula = "{flag}"
+    Spring.Range("F13:F513").Formula = "{anim_u}"
+    Spring.Range("H13:H513").Formula = "{anim_state_u}"
+    Spring.Range("I13:I513").Formula = "{anim_state_v}"
+    State.Range("E13:E513").Formula = "{state_x}"
+    State.Range("F13:F513").Formula = "{state_y}"
+    State.Range("G13:G513").Formula = "{state_z}"
+End Sub

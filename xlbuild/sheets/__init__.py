@@ -57,6 +57,11 @@ class Sheet:
                 out.append(None if isinstance(v, str) else float(v) if v is not None else None)
         return out
 
+    def content(self, ref: str):
+        """What cell `ref` holds: a number, a text, or a formula's text."""
+        cell = self._grid().get(rc(ref))
+        return None if cell is None else cell.content
+
     def _grid(self) -> dict:
         if len(getattr(self, "_index", ())) != len(self.cells):
             self._index = {(c.row, c.col): c for c in self.cells}

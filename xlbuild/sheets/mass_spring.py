@@ -10,7 +10,10 @@ import math
 
 import numpy as np
 
-from .. import model
+from dataclasses import replace
+
+from .. import model, sliders
+from ..controls import ScrollBar
 from ..layout import MASS_SPRING as L
 from ..params import Params
 from . import Cell, Sheet, col_index
@@ -50,19 +53,45 @@ def current_row(time: float, dt: float, rows: int) -> int:
     return max(1, min(rows, r + 1)) - 1
 
 
+SLIDER_NOTE = ("Move a scroll bar to change m, c, k, u₀, v₀ or the time t; typing a value over "
+               "a yellow cell replaces its scroll bar's formula.")
+
+
+def _sliders(sh: Sheet, p: Params, rows: int) -> tuple[Params, list[sliders.Slider]]:
+    """Scroll-bar helper cells (K39:L46) and the parameter values the sheet computes from them."""
+    spec = sliders.SPEC["mass_spring"]
+    plan = sliders.plan("mass_spring", {**vars(p), "time": rows - 1, "time_rows": rows})
+    sh.put(spec["title"], "Scroll-bar positions (0–30000)", style="label_left")
+    sh.put(spec["note"], "each bar writes its position here; the yellow cell scales it",
+           style="text")
+    for s in plan:
+        sh.put(f"{spec['label_col']}{s.helper[1:]}", s.label, style="label")
+        sh.put(s.helper, s.position, style="helper")
+    values = {s.key: s.value() for s in plan if not s.rows}
+    return replace(p, **values), plan
+
+
 def build(p: Params) -> Sheet:
     """All cells of MassSpring for parameters `p`."""
     sh = Sheet(L.name)
     c = L.cells
     tab, vert = L.tables["table"], L.tables["vertices"]
     geo = L.constants["spring"]
+    sh.put("A2", SLIDER_NOTE, style="text")
+    p, plan = _sliders(sh, p, tab.rows)
+    bars = {s.key: s for s in plan}
 
+    sections = {"B3", "I3", "I6", "K11", "K12", "Q3", "Q11"}  # block titles: read left to right
     for cell, text in L.labels.items():
-        sh.put(cell, text, style="title" if cell == "A1" else "label")
+        style = "title" if cell == "A1" else "label_left" if cell in sections else "label"
+        sh.put(cell, text, style=style)
 
     # parameters and initial conditions: plain values a student (or a scroll bar) changes
     for name in ("m", "c", "k", "u0", "v0", "dt"):
-        sh.put(c[name], getattr(p, name), style="input")
+        if name in bars:
+            sh.put(c[name], bars[name].formula(), getattr(p, name), "input")
+        else:
+            sh.put(c[name], getattr(p, name), style="input")
 
     m_, c_, k_, u0, v0, dt = (c[n] for n in ("m", "c", "k", "u0", "v0", "dt"))
     d = model.discriminant(p.m, p.c, p.k)
@@ -93,8 +122,9 @@ def build(p: Params) -> Sheet:
     first, last = tab.cell("t", 0), tab.cell("t", tab.rows - 1)
 
     # the current time (default: the last row) and the animation flag
-    now = t[-1]
-    sh.put(c["time"], f"={last}", now, "time")
+    now_row = int(bars["time"].position)
+    now = t[now_row]
+    sh.put(c["time"], bars["time"].formula(tab.span("t")), now, "time")
     flag = 1 if now < t[-1] else 0
     sh.put(c["flag"], f"=IF({c['time']}<{last},1,0)", flag, "flag")
 
@@ -135,6 +165,7 @@ def build(p: Params) -> Sheet:
 
     # the spring at the current time (figures 9 and 11)
     row = current_row(now, p.dt, tab.rows)
+    assert row == now_row
     s = model.spring(float(u[row]), geo["L0"], geo["S"], geo["N"])
     L0, S, N, u_now = c["L0"], c["S"], c["N"], c["u_now"]
     sh.put(L0, geo["L0"], style="input")
@@ -172,6 +203,9 @@ def build(p: Params) -> Sheet:
                 sh.put(cell, content, style="geometry")
 
     anim = [tab.span(n) for n in ("anim_u", "anim_state_u", "anim_state_v")]
-    sh.data.update(params=p, t=t, u=u, v=v, energy=(ek, ep, energy), now=now, flag=flag,
+    scroll_bars = [ScrollBar(L.name, b.anchor, b.helper, b.pmin, b.pmax, 1,
+                             max(1, (b.pmax - b.pmin) // 20), b.start, True, f"{b.label} scroll bar")
+                   for b in plan]
+    sh.data.update(scroll_bars=scroll_bars, params=p, t=t, u=u, v=v, energy=(ek, ep, energy), now=now, flag=flag,
                    spring=s, na_ranges=anim)
     return sh

@@ -1,0 +1,101 @@
+"""Which scroll bars a workbook has, their ranges for one build, and the formulas that scale
+them (read from templates/controls.toml).
+
+A form control can only hold an integer position in 0..30000 in its linked ("helper") cell, so
+the parameter cell becomes a formula, value = position / divisor + offset (C4 = L41/10, as the
+paper's VBA divides by 10). The helper starts at the exact position of the build's value, which
+need not be a whole number: the value a teacher asked for is what the sheet shows until a
+student moves the bar.
+"""
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass
+
+from .params import TEMPLATES
+
+LIMIT = 30000  # the largest position Excel allows
+
+
+def _load() -> dict:
+    with open(TEMPLATES / "controls.toml", "rb") as f:
+        return tomllib.load(f)
+
+
+SPEC = _load()
+
+
+@dataclass(frozen=True)
+class Slider:
+    """One scroll bar of one build: the cell it drives and how positions map to values."""
+
+    key: str
+    label: str
+    cell: str  # the parameter cell, e.g. "C4"
+    helper: str  # the linked cell holding the position, e.g. "L41"
+    anchor: str  # the cells the bar covers
+    divisor: float  # value = (position + shift) / divisor
+    shift: int  # a whole number of positions: min < 0 puts position 0 at the bar's minimum
+    pmin: int
+    pmax: int
+    position: float  # the helper's starting content
+    rows: bool = False  # a table-row bar: the value is the row's time
+
+    def formula(self, rows_span: str = "") -> str:
+        """The parameter cell's formula, e.g. '=L41/10', '=(L44-100)/10', '=L43*10'."""
+        if self.rows:
+            return f"=INDEX({rows_span},{self.helper}+1)"
+        pos = f"({self.helper}{self.shift:+d})" if self.shift else self.helper
+        if self.divisor == 1:
+            return f"={pos}"
+        if self.divisor > 1:
+            return f"={pos}/{self.divisor:g}"
+        return f"={pos}*{1 / self.divisor:g}"
+
+    def value(self) -> float:
+        """What the parameter formula computes at the starting position (IEEE, as a sheet does)."""
+        pos = self.position + self.shift if self.shift else self.position
+        d = self.divisor
+        return pos if d == 1 else pos / d if d > 1 else pos * (1 / d)
+
+    @property
+    def start(self) -> int:
+        """The bar's own starting position: the helper's, rounded into the bar's range."""
+        return max(self.pmin, min(self.pmax, round(self.position)))
+
+
+def plan(sheet_key: str, values: dict[str, float], helper_rows: dict | None = None) -> list[Slider]:
+    """The sheet's sliders for a build whose controlled values are `values` (key -> value; a
+    'rows' slider takes the row index). Ranges widen to include each value."""
+    spec = SPEC[sheet_key]
+    out = []
+    row = spec["first_row"]
+    for key, s in spec.items():
+        if not isinstance(s, dict) or "cell" not in s:
+            continue
+        helper = f"{spec['helper_col']}{row}"
+        row += 1
+        v = values[key]
+        if s.get("rows"):
+            n = int(s.get("count", 0) or values[f"{key}_rows"])
+            out.append(Slider(key, s["label"], s["cell"], helper, s["anchor"], 1, 0, 0, n - 1,
+                              float(v), rows=True))
+            continue
+        lo, hi = min(s["min"], v), max(s["max"], v)
+        divisor = 1 / s["step"]
+        divisor = round(divisor) if divisor >= 1 else divisor
+        while (hi - lo) * divisor > LIMIT:
+            divisor /= 10
+        if s.get("positive"):  # refine the step when the value is below it, room permitting
+            while v < 1 / divisor and (hi - lo) * divisor * 10 <= LIMIT:
+                divisor *= 10
+        shift = math.floor(lo * divisor + 1e-9) if lo < 0 else 0
+        pmin = max(math.ceil(lo * divisor - shift - 1e-9), 1 if s.get("positive") else 0)
+        pmax = min(math.floor(hi * divisor - shift + 1e-9), LIMIT)
+        position = v * divisor - shift
+        if abs(position - round(position)) < 1e-9 * max(1.0, abs(position)):
+            position = float(round(position))  # on the grid: a whole position, the exact value
+        out.append(Slider(key, s["label"], s["cell"], helper, s["anchor"], divisor, shift,
+                          pmin, pmax, position))
+    return out
