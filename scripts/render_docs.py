@@ -45,6 +45,12 @@ def main() -> None:
                             "+repage", "-bordercolor", "white", "-border", "6", str(out)],
                            check=True)
             print(out.relative_to(REPO))
+            if name == "default":  # the parameter block with its scroll bars, as a student sees it
+                top = docs / "sheet1_scroll_bars.png"
+                subprocess.run(["convert", str(page), "-crop", "52%x24%+0+0", "+repage", "-trim",
+                                "+repage", "-bordercolor", "white", "-border", "6", str(top)],
+                               check=True)
+                print(top.relative_to(REPO))
 
 
 if __name__ == "__main__":
