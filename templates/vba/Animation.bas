@@ -50,7 +50,9 @@ End Sub
 ' scroll bars drive the curves and the spring again. With its formula
 ' back, the flag F9 is 0 at the last time: the curves are blue, static.
 ' Every scroll bar of the workbook runs this macro when it is moved.
-' (The formulas below are the workbook's own, filled in by xlbuild.)
+' (The formulas below are the workbook's own, filled in by xlbuild. Each
+' goes into the first row, then FillDown copies it down, shifting its row
+' references as Excel's fill handle does.)
 
 Public Sub ResetAnimation()
     Dim Spring As Worksheet
@@ -62,10 +64,16 @@ Public Sub ResetAnimation()
 
     Spring.Range("C9").Formula = "{time}"
     Spring.Range("F9").Formula = "{flag}"
-    Spring.Range("F13:F513").Formula = "{anim_u}"
-    Spring.Range("H13:H513").Formula = "{anim_state_u}"
-    Spring.Range("I13:I513").Formula = "{anim_state_v}"
-    State.Range("E13:E513").Formula = "{state_x}"
-    State.Range("F13:F513").Formula = "{state_y}"
-    State.Range("G13:G513").Formula = "{state_z}"
+    Spring.Range("F13").Formula = "{anim_u}"
+    Spring.Range("F13:F513").FillDown
+    Spring.Range("H13").Formula = "{anim_state_u}"
+    Spring.Range("H13:H513").FillDown
+    Spring.Range("I13").Formula = "{anim_state_v}"
+    Spring.Range("I13:I513").FillDown
+    State.Range("E13").Formula = "{state_x}"
+    State.Range("E13:E513").FillDown
+    State.Range("F13").Formula = "{state_y}"
+    State.Range("F13:F513").FillDown
+    State.Range("G13").Formula = "{state_z}"
+    State.Range("G13:G513").FillDown
 End Sub
