@@ -51,6 +51,8 @@ def test_series_caches_equal_the_cells(tmp_path, case):
     path = build(tmp_path, **CASES[case])
     values = cached(path)[L.name]
     for title, chart in charts(path).items():
+        if title not in TITLES:  # TimeState's chart: tests/test_time_state.py
+            continue
         for s in chart["series"]:
             for ref, cache in ((s["x"], s["x_cache"]), (s["y"], s["y_cache"])):
                 cells = _cells(values, ref)
@@ -88,6 +90,14 @@ def test_axes_are_fixed_and_hold_the_whole_motion(tmp_path, case):
     assert uy == su, "u has the same scale in both charts"
 
 
+def test_a_mass_at_rest_still_gets_charts(tmp_path):
+    """u0 = v0 = 0: nothing moves, every bound is 0; the axes fall back to a unit scale."""
+    ch = charts(build(tmp_path, **dict(FIG2, u0=0, v0=0)))
+    for title in ("Time–displacement", "State curve (u, v)", "Energy"):
+        for ax in ch[title]["axes"]:
+            assert ax["max"] > ax["min"], (title, ax)
+
+
 def test_teacher_overrides_axes(tmp_path):
     out = tmp_path / "o.xlsx"
     assert main(["--t-axis", "10", "--u-axis", "5", "--v-axis", "30", "-o", str(out)]) == 0
@@ -115,6 +125,8 @@ def test_charts_hide_no_cell(default):
     path, ch, values = default
     used = {cell for cell in values}
     for title, chart in ch.items():
+        if title not in TITLES:
+            continue
         c0, r0, c1, r1 = chart["anchor"]
         for cell in used:
             col = cell.rstrip("0123456789")

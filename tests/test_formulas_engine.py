@@ -35,7 +35,11 @@ def _scales(values: dict[str, object]) -> dict[str, float]:
 def test_recalculated_equals_cached_and_model(engine, tmp_path, case):
     p = CASES[case]
     path = build(tmp_path, **p)
-    assert formulas_of(path) == formulas_of(engine[0]), "formula text must not depend on inputs"
+    # Only the scroll-bar scaling of a widened range may differ (e.g. C4 = L41/1000 for
+    # m = 0.001): the engine overrides those parameter cells with the case's inputs anyway.
+    mine, theirs = formulas_of(path), formulas_of(engine[0])
+    differ = {(sh, ref) for sh in theirs for ref in theirs[sh] if mine[sh].get(ref) != theirs[sh][ref]}
+    assert differ <= {(L.name, L.cells[n]) for n in ("m", "c", "k", "u0", "v0")}, differ
     stored = cached(path)[L.name]
     inputs = {L.cells[n]: p[n] for n in ("m", "c", "k", "u0", "v0", "dt")}
     got = recalculate(engine, inputs)[L.name.upper()]

@@ -45,7 +45,7 @@ def parser() -> argparse.ArgumentParser:
     )
     for name, spec in SPECS.items():
         p.add_argument(
-            f"--{name}",
+            f"--{name.replace('_', '-')}",
             metavar=name.upper(),
             default=None,
             help=f"{spec.label} in {spec.unit}, {spec.describe_range()} (default {spec.default:g})",
@@ -66,7 +66,7 @@ def parser() -> argparse.ArgumentParser:
 
 def _join_values(argv: list[str]) -> list[str]:
     """'--u0 -1e-3' -> '--u0=-1e-3': argparse would take '-1e-3' or '-inf' for an option."""
-    valued = {f"--{n}" for n in SPECS} | {f"--{n}-axis" for n, _, _ in AXES} | {"-o", "--output"}
+    valued = {f"--{n.replace('_', '-')}" for n in SPECS} | {f"--{n}-axis" for n, _, _ in AXES} | {"-o", "--output"}
     out, i = [], 0
     while i < len(argv):
         if argv[i] in valued and i + 1 < len(argv) and argv[i + 1].startswith("-"):

@@ -27,7 +27,15 @@ class Spec:
     max: float
 
     def describe_range(self) -> str:
+        if math.isinf(self.min) and math.isinf(self.max):
+            return "any finite value"
         return f"{_fmt(self.min)} to {_fmt(self.max)} {self.unit}".rstrip()
+
+    def requirement(self) -> str:
+        """What a value must be, as the error message says it: 'a number from 0 to 1000 kg'."""
+        if math.isinf(self.min) and math.isinf(self.max):
+            return f"a finite number of {self.unit}" if self.unit else "a finite number"
+        return f"a number from {self.describe_range()}"
 
 
 def _fmt(x: float) -> str:
@@ -49,7 +57,8 @@ class ParameterError(ValueError):
 
 @dataclass(frozen=True)
 class Params:
-    """Mass m, damping c, stiffness k, initial conditions u0, v0 and time step dt (SI units)."""
+    """Mass m, damping c, stiffness k, initial conditions u0, v0 and time step dt (SI units);
+    the TimeState view: angles θv, θu, θt in degrees and the time-scale factor s."""
 
     m: float = SPECS["m"].default
     c: float = SPECS["c"].default
@@ -57,6 +66,10 @@ class Params:
     u0: float = SPECS["u0"].default
     v0: float = SPECS["v0"].default
     dt: float = SPECS["dt"].default
+    theta_v: float = SPECS["theta_v"].default  # the TimeState view, in degrees
+    theta_u: float = SPECS["theta_u"].default
+    theta_t: float = SPECS["theta_t"].default
+    time_scale: float = SPECS["time_scale"].default  # 0: automatic (sheets/time_state.py)
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -66,7 +79,7 @@ class Params:
 def check(name: str, value: object) -> float:
     """Return `value` as a float if it is a finite number inside SPECS[name]'s range."""
     spec = SPECS[name]
-    want = f"--{name.replace('_', '-')} ({spec.label}) must be a number from {spec.describe_range()}"
+    want = f"--{name.replace('_', '-')} ({spec.label}) must be {spec.requirement()}"
     try:
         x = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):

@@ -13,6 +13,7 @@ import math
 import tomllib
 from dataclasses import dataclass
 
+from .controls import ScrollBar
 from .params import TEMPLATES
 
 LIMIT = 30000  # the largest position Excel allows
@@ -48,7 +49,7 @@ class Slider:
             return f"=INDEX({rows_span},{self.helper}+1)"
         pos = f"({self.helper}{self.shift:+d})" if self.shift else self.helper
         if self.divisor == 1:
-            return f"={pos}"
+            return f"={self.helper}{self.shift:+d}" if self.shift else f"={self.helper}"
         if self.divisor > 1:
             return f"={pos}/{self.divisor:g}"
         return f"={pos}*{1 / self.divisor:g}"
@@ -99,3 +100,22 @@ def plan(sheet_key: str, values: dict[str, float], helper_rows: dict | None = No
         out.append(Slider(key, s["label"], s["cell"], helper, s["anchor"], divisor, shift,
                           pmin, pmax, position))
     return out
+
+
+def put(sheet, sheet_key: str, values: dict[str, float]) -> dict[str, Slider]:
+    """Write a sheet's helper block (title, a label and a position per bar), list its scroll
+    bars in ``sheet.data["scroll_bars"]``, and return the sliders by key; the parameter cells
+    themselves are the sheet module's to write, with ``Slider.formula`` and ``Slider.value``."""
+    spec = SPEC[sheet_key]
+    plan_ = plan(sheet_key, values)
+    sheet.put(spec["title"], f"Scroll-bar positions (0–{LIMIT})", style="label_left")
+    if "note" in spec:
+        sheet.put(spec["note"], "each bar writes its position here; the yellow cell scales it",
+                  style="text")
+    for s in plan_:
+        sheet.put(f"{spec['label_col']}{s.helper[len(spec['helper_col']):]}", s.label, style="label")
+        sheet.put(s.helper, s.position, style="helper")
+    sheet.data.setdefault("scroll_bars", []).extend(
+        ScrollBar(sheet.name, s.anchor, s.helper, s.pmin, s.pmax, 1, max(1, (s.pmax - s.pmin) // 20),
+                  s.start, True, f"{s.label} scroll bar") for s in plan_)
+    return {s.key: s for s in plan_}

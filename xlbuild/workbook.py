@@ -18,7 +18,7 @@ from dataclasses import replace
 
 from . import charts, controls, sliders, vba
 from .params import TEMPLATES
-from .sheets import Sheet, mass_spring, time_state
+from .sheets import Sheet, mass_spring, rc, time_state
 
 # Fixed so that two builds with the same inputs are byte-identical.
 DOCUMENT_DATE = _dt.datetime(2010, 1, 1)
@@ -38,12 +38,16 @@ STYLES: dict[str, dict] = {
     "geometry": {"num_format": "0.00"},
     "index": {"num_format": "0", "align": "center"},
     "label_left": {"bold": True},
+    # the array blocks of TimeState: T filled blue (figure 17), the projections
+    "rotation": {"num_format": "0.000", "bg_color": "#9DC3E6", "border": 1},
+    "projection": {"num_format": "0.00"},
+    "axes": {"num_format": "0.00"},
     "helper": {"num_format": "0", "font_color": "#7F7F7F", "border": 1, "border_color": "#BFBFBF"},
 }
 NA_STYLE = {"font_color": "#BFBFBF"}  # #N/A chart gaps, shown discreetly
 
 # What a page (and a rendered PNG) shows: the paper's cells, the blocks beside them, the charts.
-PRINT_AREAS = {"MassSpring": "A1:AM47"}
+PRINT_AREAS = {"MassSpring": "A1:AM47", "TimeState": "A1:Z40"}
 
 COLUMN_WIDTHS = {"MassSpring": {"A": 10, "Q": 9, "S": 6}}
 
@@ -117,6 +121,8 @@ def write(sheets: list[Sheet], target, macros: bool = False) -> None:
                 ws.write_string(cell.row, cell.col, cell.content, fmt)
             else:
                 ws.write_number(cell.row, cell.col, cell.content, fmt)
+        for block in sheet.data.get("arrays", ()):
+            _write_array(ws, block, formats[block.style])
         for span in sheet.data.get("na_ranges", ()):
             ws.conditional_format(span, {"type": "errors", "format": wb.add_format(NA_STYLE)})
         charts.add(wb, ws, sheet)
@@ -124,6 +130,23 @@ def write(sheets: list[Sheet], target, macros: bool = False) -> None:
         ws.set_landscape()
         ws.fit_to_pages(1, 1)
     wb.close()
+
+
+def _write_array(ws, block, fmt) -> None:
+    """One Ctrl-Shift-Enter block with every cell's cached value.
+
+    XlsxWriter's write_array_formula caches the top-left value and pads the block's other cells
+    with 0; writing those cells again with write_number replaces the 0 by their value. The file
+    then has the shape Excel saves: the formula with its ref range in the first cell, values in
+    the others.
+    """
+    values = block.values
+    r0, c0 = rc(block.first)
+    ws.write_array_formula(block.span, block.formula, fmt, float(values[0, 0]))
+    for i in range(values.shape[0]):
+        for j in range(values.shape[1]):
+            if i or j:
+                ws.write_number(r0 + i, c0 + j, float(values[i, j]), fmt)
 
 
 def _umask() -> int:

@@ -50,7 +50,9 @@ def nice_bound(x: float) -> float:
 
 
 def _step_125(x: float) -> float:
-    """The smallest of 1, 2, 2.5, 5 times a power of ten that is ≥ x."""
+    """The smallest of 1, 2, 2.5, 5 times a power of ten that is ≥ x (1 for x ≤ 0)."""
+    if not x > 0:
+        return 1.0
     p = 10 ** math.floor(math.log10(x))
     return next(f * p for f in (1, 2, 2.5, 5, 10) if f * p >= x * (1 - 1e-12))
 
@@ -66,7 +68,10 @@ def tick_step(bound: float) -> float:
 
 
 def symmetric_bound(x: float) -> float:
-    """A round bound ≥ x that is a whole number of round grid steps (ticks on round numbers)."""
+    """A round bound ≥ x that is a whole number of round grid steps (ticks on round numbers);
+    1 when x is 0 (a mass at rest)."""
+    if not x > 0:
+        return 1.0
     step = _step_125(x / 2.5)
     return math.ceil(x / step * (1 - 1e-12)) * step
 

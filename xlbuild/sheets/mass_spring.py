@@ -13,7 +13,6 @@ import numpy as np
 from dataclasses import replace
 
 from .. import model, sliders
-from ..controls import ScrollBar
 from ..layout import MASS_SPRING as L
 from ..params import Params
 from . import Cell, Sheet, col_index
@@ -57,20 +56,6 @@ SLIDER_NOTE = ("Move a scroll bar to change m, c, k, u₀, v₀ or the time t; t
                "a yellow cell replaces its scroll bar's formula.")
 
 
-def _sliders(sh: Sheet, p: Params, rows: int) -> tuple[Params, list[sliders.Slider]]:
-    """Scroll-bar helper cells (K39:L46) and the parameter values the sheet computes from them."""
-    spec = sliders.SPEC["mass_spring"]
-    plan = sliders.plan("mass_spring", {**vars(p), "time": rows - 1, "time_rows": rows})
-    sh.put(spec["title"], "Scroll-bar positions (0–30000)", style="label_left")
-    sh.put(spec["note"], "each bar writes its position here; the yellow cell scales it",
-           style="text")
-    for s in plan:
-        sh.put(f"{spec['label_col']}{s.helper[1:]}", s.label, style="label")
-        sh.put(s.helper, s.position, style="helper")
-    values = {s.key: s.value() for s in plan if not s.rows}
-    return replace(p, **values), plan
-
-
 def build(p: Params) -> Sheet:
     """All cells of MassSpring for parameters `p`."""
     sh = Sheet(L.name)
@@ -78,8 +63,8 @@ def build(p: Params) -> Sheet:
     tab, vert = L.tables["table"], L.tables["vertices"]
     geo = L.constants["spring"]
     sh.put("A2", SLIDER_NOTE, style="text")
-    p, plan = _sliders(sh, p, tab.rows)
-    bars = {s.key: s for s in plan}
+    bars = sliders.put(sh, "mass_spring", {**vars(p), "time": tab.rows - 1, "time_rows": tab.rows})
+    p = replace(p, **{k: b.value() for k, b in bars.items() if not b.rows})
 
     sections = {"B3", "I3", "I6", "K11", "K12", "Q3", "Q11"}  # block titles: read left to right
     for cell, text in L.labels.items():
@@ -203,9 +188,6 @@ def build(p: Params) -> Sheet:
                 sh.put(cell, content, style="geometry")
 
     anim = [tab.span(n) for n in ("anim_u", "anim_state_u", "anim_state_v")]
-    scroll_bars = [ScrollBar(L.name, b.anchor, b.helper, b.pmin, b.pmax, 1,
-                             max(1, (b.pmax - b.pmin) // 20), b.start, True, f"{b.label} scroll bar")
-                   for b in plan]
-    sh.data.update(scroll_bars=scroll_bars, params=p, t=t, u=u, v=v, energy=(ek, ep, energy), now=now, flag=flag,
+    sh.data.update(params=p, t=t, u=u, v=v, energy=(ek, ep, energy), now=now, flag=flag,
                    spring=s, na_ranges=anim)
     return sh

@@ -1,16 +1,262 @@
-"""The paper's sheet 2, TimeState: rotation matrices and the MMULT projection (paper section 6).
+"""The paper's sheet 2, TimeState: the time-state curve (t, u(t), v(t)) rotated by the paper's
+matrices and projected by MMULT (paper section 6, figures 16-19).
 
-Placeholder until the TimeState issue lands: the sheet exists so that references to
-Sheets(2) (the paper's Animation macro) have a target.
+What a student reads, cell by cell (addresses from templates/layout.toml):
+
+- F2:F4, the angles θv, θu, θt in degrees;
+- H2:J4, L2:N4, P2:R4, the matrices Rv, Ru, Rt exactly as the paper writes them, each entry a
+  formula such as ``=COS(RADIANS($F$2))``;
+- T2:V4, ``{=MMULT(MMULT(H2:J4,L2:N4),P2:R4)}``: T = Rv × Ru × Rt, filled blue (figure 17);
+- F6 and X2:Z4 (beyond the paper), the time-scale factor s and S = diag(s, 1, 1): t runs to
+  500·Δt (20 s) while u is a few metres, so t is multiplied by s before the rotation;
+- A13:C513, ``{=MMULT(MMULT(MassSpring!B13:D513,X2:Z4),T2:V4)}``: [x' y' z'] = [t u v] × S × T,
+  the paper's one Ctrl-Shift-Enter formula with S put in front of T;
+- E13:G513, the animated copy: the projection up to the current time while MassSpring's flag is 1,
+  #N/A (a gap in the chart) elsewhere, as sheet 1's F13 = IF(AND($F$9=1,B13<=$C$9),C13,NA());
+- R6:T11 and V6:X11, the t, u and v axes the chart draws: origin and end of each as (t, u, v)
+  points, and their projection by the same formula as the curve.
+
+Every formula carries the value NumPy computes for it. MMULT results are array formulas: the
+sheet lists them in ``data["arrays"]`` with the value of every cell of the block (XlsxWriter
+caches only the top-left one), and charts/time_state.py writes them (see ArrayFormula).
 """
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..charts import nice_bound
+from ..layout import MASS_SPRING as MS
+from ..layout import SHEETS, absolute, split_cell
+from .. import sliders
 from ..params import Params
-from . import Sheet
+from . import Cell, Sheet, col_index
 
-NAME = "TimeState"
+L = SHEETS["time_state"]
+NAME = L.name
+NA = "#N/A"  # the cached value of NA(): charts leave the point out
 
+SCALE_TARGET = 2.5  # automatic s: s·t_end = 2.5·√(u_max·v_max), the state curve's mean size
+NICE = (1, 1.2, 1.5, 2, 2.5, 3, 4, 5, 6, 8)
+
+
+@dataclass(frozen=True)
+class ArrayFormula:
+    """A Ctrl-Shift-Enter formula over a block: its formula text and every cell's cached value.
+
+    ``first`` is the top-left cell ('A13'); the block has ``values.shape`` rows and columns.
+    """
+
+    first: str
+    formula: str  # '{=MMULT(…)}', braces included, as XlsxWriter's write_array_formula takes it
+    values: np.ndarray  # 2-D: the cached value of each cell of the block
+    style: str  # a key of charts.time_state.ARRAY_STYLES
+
+    @property
+    def span(self) -> str:
+        return block(self.first, *self.values.shape)
+
+
+def column_name(i: int) -> str:
+    """0 -> 'A', 27 -> 'AB'."""
+    name = ""
+    i += 1
+    while i:
+        i, r = divmod(i - 1, 26)
+        name = chr(65 + r) + name
+    return name
+
+
+def offset(cell: str, rows: int, cols: int) -> str:
+    """The cell `rows` down and `cols` right of `cell`: offset('H2', 2, 2) is 'J4'."""
+    col, row = split_cell(cell)
+    return f"{column_name(col_index(col) + cols)}{row + rows}"
+
+
+def block(first: str, rows: int = 3, cols: int = 3) -> str:
+    """The range of a block from its top-left cell: block('H2') is 'H2:J4'."""
+    return f"{first}:{offset(first, rows - 1, cols - 1)}"
+
+
+# -- the mathematics, in NumPy, in the order the sheet computes it ---------------------------
+
+def reduce_angle(degrees: float) -> float:
+    """The angle within one turn, sign kept: 370 -> 10, -20 -> -20 (exact: math.fmod).
+
+    The sheet stores the reduced angle, so COS and SIN get arguments every program computes
+    alike: for COS(RADIANS(1e20)) LibreOffice, Gnumeric and `formulas` give three different
+    numbers, and for 1e300 LibreOffice gives #VALUE!.
+    """
+    return math.fmod(degrees, 360.0)
+
+
+def radians(degrees: float) -> float:
+    """RADIANS(x) = x·π/180."""
+    return degrees * math.pi / 180
+
+
+# The paper's matrices, entry by entry: a function of the angle, or the constant 0 or 1.
+PAPER_MATRICES = {
+    "Rv": (("cos", "-sin", 0), ("sin", "cos", 0), (0, 0, 1)),
+    "Ru": (("cos", 0, "-sin"), (0, 1, 0), ("sin", 0, "cos")),
+    "Rt": ((1, 0, 0), (0, "cos", "-sin"), (0, "sin", "cos")),
+}
+FORMULAS = {"cos": "=COS({a})", "sin": "=SIN({a})", "-sin": "=-SIN({a})"}
+
+
+def matrix(name: str, degrees: float) -> np.ndarray:
+    """Rv, Ru or Rt (`name`) for an angle in degrees, as the paper writes it."""
+    a = radians(degrees)
+    f = {"cos": math.cos(a), "sin": math.sin(a), "-sin": -math.sin(a)}
+    return np.array([[f[e] if isinstance(e, str) else float(e) for e in row]
+                     for row in PAPER_MATRICES[name]])
+
+
+def mmult(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """MMULT: each entry the sum of products in index order, as spreadsheets add them."""
+    out = np.zeros((a.shape[0], b.shape[1]))
+    for k in range(a.shape[1]):
+        out += a[:, k:k + 1] * b[k:k + 1, :]
+    return out
+
+
+def bounds(p: Params) -> tuple[float, float]:
+    """u_max = √(u0² + m·v0²/k) and v_max = √(v0² + k·u0²/m): the energy ½ku² + ½mv² never
+    grows, so |u(t)| ≤ u_max and |v(t)| ≤ v_max."""
+    return (math.sqrt(p.u0**2 + p.m * p.v0**2 / p.k), math.sqrt(p.v0**2 + p.k * p.u0**2 / p.m))
+
+
+def nice(x: float) -> float:
+    """The round number nearest x (on a log scale): 1, 1.2, 1.5, 2, 2.5, 3, 4, 5, 6, 8 × 10ⁿ."""
+    e = math.floor(math.log10(x))
+    candidates = [f * 10.0**n for n in (e - 1, e, e + 1) for f in NICE]
+    best = min(candidates, key=lambda c: abs(math.log(c / x)))
+    return float(f"{best:.3g}")  # 0.6, not 0.6000000000000001
+
+
+def time_scale(p: Params, t_end: float) -> float:
+    """s: the given factor, or 0 = automatic, s·t_end ≈ 2.5·√(u_max·v_max) made a round number.
+
+    √(u_max·v_max) is the radius of the circle with the area of the ellipse |u| ≤ u_max,
+    |v| ≤ v_max that holds the state curve: the time axis is drawn 2.5 times as long as the
+    helix is wide, so the turns show apart. (Scaling t by u_max alone makes the helix a stubby
+    funnel, since v_max = √(k/m)·u_max is 7 times u_max in figure 2.) 1 when u0 = v0 = 0.
+    """
+    if p.time_scale > 0:
+        return p.time_scale
+    size = math.sqrt(math.prod(bounds(p)))
+    if size == 0 or t_end == 0:
+        return 1.0
+    return nice(SCALE_TARGET * size / t_end)
+
+
+def axis_lengths(p: Params, t_end: float) -> tuple[float, float, float]:
+    """How long the drawn t, u and v axes are: the last time, then u_max and v_max with a 10 %
+    margin rounded up (sheet 1's axis bounds)."""
+    u_max, v_max = bounds(p)
+    return t_end, nice_bound(1.1 * u_max), nice_bound(1.1 * v_max)
+
+
+# -- the sheet --------------------------------------------------------------------------------
 
 def build(p: Params, mass_spring: Sheet) -> Sheet:
     """All cells of TimeState for parameters `p`, given the built MassSpring sheet."""
-    return Sheet(NAME)
+    sh = Sheet(NAME)
+    c = L.cells
+    tab = L.tables["table"]
+    ms_tab = MS.tables["table"]
+    assert tab.rows == ms_tab.rows, "layout.toml: TimeState's table must span MassSpring's rows"
+
+    for cell, text in L.labels.items():
+        sh.put(cell, text, style="title" if cell == "A1" else "label")
+    for cell, text in L.constants["notes"].items():
+        sh.put(cell, text, style="text")
+
+    # the angles (reduced to one turn) and the time-scale factor: inputs a student changes
+    d = mass_spring.data
+    t, u, v = d["t"], d["u"], d["v"]
+    t_end = float(t[-1])
+    names = ("theta_v", "theta_u", "theta_t")
+    bars = sliders.put(sh, "time_state", {n: reduce_angle(getattr(p, n)) for n in names})
+    angles = [bars[n].value() for n in names]
+    s = time_scale(p, t_end)
+    for name, value in zip(names, angles):
+        sh.put(c[name], bars[name].formula(), value, "input")
+    sh.put(c["scale"], s, style="input")
+
+    # Rv, Ru, Rt: the paper's entries, cos/sin of RADIANS(angle); 0 and 1 as plain numbers
+    mats = {}
+    for name, angle, degrees in zip(("Rv", "Ru", "Rt"), ("theta_v", "theta_u", "theta_t"), angles):
+        mats[name] = matrix(name, degrees)
+        a = f"RADIANS({L.ref(angle)})"
+        for i, row in enumerate(PAPER_MATRICES[name]):
+            for j, entry in enumerate(row):
+                cell, value = offset(c[name], i, j), float(mats[name][i, j])
+                if isinstance(entry, str):
+                    sh.put(cell, FORMULAS[entry].format(a=a), value, "derived")
+                else:
+                    sh.put(cell, value, style="derived")
+    Rv, Ru, Rt = mats["Rv"], mats["Ru"], mats["Rt"]
+
+    # S = diag(s, 1, 1): its corner is the scale cell
+    S = np.diag([s, 1.0, 1.0])
+    for i in range(3):
+        for j in range(3):
+            cell = offset(c["S"], i, j)
+            if i == j == 0:
+                sh.put(cell, f"={L.ref('scale')}", s, "derived")
+            else:
+                sh.put(cell, float(S[i, j]), style="derived")
+
+    # T = Rv × Ru × Rt, and the projection [x' y' z'] = [t u v] × S × T
+    T = mmult(mmult(Rv, Ru), Rt)
+    rv, ru, rt, tt, ss = (block(c[n]) for n in ("Rv", "Ru", "Rt", "T", "S"))
+    tuv = np.column_stack([t, u, v])
+    projection = mmult(mmult(tuv, S), T)
+    source = f"{MS.name}!{ms_tab.cell('t', 0)}:{ms_tab.cell('v', ms_tab.rows - 1)}"
+    first = tab.cell("x", 0)
+    arrays = [
+        ArrayFormula(c["T"], f"{{=MMULT(MMULT({rv},{ru}),{rt})}}", T, "rotation"),
+        ArrayFormula(first, f"{{=MMULT(MMULT({source},{ss}),{tt})}}", projection, "projection"),
+    ]
+
+    # the t, u, v axes: origin and end of each, projected by the same formula as the curve
+    lengths = axis_lengths(p, t_end)
+    points = np.zeros((6, 3))
+    for axis in range(3):
+        points[2 * axis + 1, axis] = lengths[axis]
+    last_t = f"{MS.name}!{absolute(ms_tab.cell('t', ms_tab.rows - 1))}"
+    for i in range(6):
+        for j in range(3):
+            cell = offset(c["axis_points"], i, j)
+            if i == 1 and j == 0:  # the t axis runs to the last time of MassSpring
+                sh.put(cell, f"={last_t}", float(points[i, j]), "derived")
+            else:
+                sh.put(cell, float(points[i, j]), style="input" if points[i, j] else "derived")
+    axis_projection = mmult(mmult(points, S), T)
+    pts = block(c["axis_points"], 6, 3)
+    arrays.append(ArrayFormula(c["axis_projection"], f"{{=MMULT(MMULT({pts},{ss}),{tt})}}",
+                               axis_projection, "axes"))
+
+    # the animated copy: the projection up to the current time while the flag is 1
+    flag, now = d["flag"], d["now"]
+    show = t <= now if flag == 1 else np.zeros(tab.rows, dtype=bool)
+    t_row = f"{MS.name}!{ms_tab.columns['t']}{{r}}"  # MassSpring!B13, B14, …
+    cond = f"AND({MS.qualified('flag')}=1,{t_row}<={MS.qualified('time')})"
+    cells = sh.cells
+    for name, src, k in (("anim_x", "x", 0), ("anim_y", "y", 1), ("anim_z", "z", 2)):
+        col = col_index(tab.columns[name])
+        text = f"=IF({cond},{tab.columns[src]}{{r}},NA())"
+        for i in range(tab.rows):
+            r = tab.first_row + i
+            value = float(projection[i, k]) if show[i] else NA
+            cells.append(Cell(r - 1, col, text.format(r=r), value, "table"))
+
+    sh.data.update(
+        arrays=arrays, na_ranges=[f"{tab.cell('anim_x', 0)}:{tab.cell('anim_z', tab.rows - 1)}"],
+        angles=tuple(angles), scale=s, T=T, S=S, projection=projection,
+        axis_points=points, axis_projection=axis_projection, flag=flag, now=now,
+    )
+    return sh

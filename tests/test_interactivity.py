@@ -1,0 +1,653 @@
+"""Issue 6: the workbook is interactive in the real programs.
+
+A student moves a scroll bar and the sheet follows; in the .xlsm the Animation button plays the
+motion and every bar resets it.  Proven here in LibreOffice (through UNO, one soffice for the
+whole module: tests/uno_interactivity.py plays a scripted session and prints JSON), Gnumeric,
+openpyxl and oletools.  Expected ranges come from templates/controls.toml, read here; expected
+physics from xlbuild.model for the new parameter values, never from the workbook's cached values.
+
+Nothing here skips: a missing program fails the test that needs it.
+"""
+from __future__ import annotations
+
+import gzip
+import json
+import os
+import re
+import signal
+import subprocess
+import tomllib
+import zipfile
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+import openpyxl
+import pytest
+from oletools.olevba import VBA_Parser
+
+from opc_check import check_package
+from spreadsheets import (LAST_RUN, RENDER_DIR, gnumeric_values, read_png, render_png,
+                          require_programs, uno_python)
+from xlbuild import model, workbook
+from xlbuild.params import Params
+
+HERE = Path(__file__).resolve().parent
+TEMPLATES = HERE.parent / "templates"
+HELPER = HERE / "uno_interactivity.py"
+HELPER_TIMEOUT = 240
+
+with open(TEMPLATES / "controls.toml", "rb") as f:
+    CONTROLS = tomllib.load(f)
+with open(TEMPLATES / "layout.toml", "rb") as f:
+    LAYOUT = tomllib.load(f)
+
+MS = LAYOUT["mass_spring"]["name"]
+TS = LAYOUT["time_state"]["name"]
+TABLE = LAYOUT["mass_spring"]["table"]
+FIRST, ROWS = TABLE["first_row"], TABLE["rows"]
+LAST = FIRST + ROWS - 1
+GEOMETRY = LAYOUT["mass_spring"]["spring"]
+VERTICES = LAYOUT["mass_spring"]["vertices"]
+
+M_POSITION = 137     # the m bar moved to 137: m = 13.7
+TIME_ROW = 173       # the time bar moved to row 173: t = 173·Δt
+FIRE_POSITION = 70   # the m bar "moved by a user" in the .xlsm
+NA_ERROR = 32767     # LibreOffice's error code of #N/A (FormulaError::NotAvailable)
+MACRO_URL = "vnd.sun.star.script:VBAProject.Animation.{}?language=Basic&location=document"
+
+
+# -- what templates/controls.toml asks for ------------------------------------------------------
+
+@dataclass(frozen=True)
+class Expected:
+    """One scroll bar as controls.toml describes it, in positions and in values."""
+
+    sheet: str
+    key: str
+    cell: str
+    anchor: str
+    rows: bool
+    pmin: int
+    pmax: int
+    vmin: float | None = None   # the parameter cell's value at pmin, pmin + 1 and pmax
+    vnext: float | None = None
+    vmax: float | None = None
+    step: float | None = None
+    offset: float = 0.0
+
+    def value(self, position: float) -> float:
+        return position * self.step + self.offset
+
+
+def expected_bars() -> list[Expected]:
+    """Every scroll bar of controls.toml: value = position · step + offset, offset = min when
+    min < 0 (else 0); a 'rows' bar's position is the table row (value = that row's time)."""
+    out = []
+    for key, section in CONTROLS.items():
+        if not isinstance(section, dict) or key not in LAYOUT:
+            continue
+        sheet = LAYOUT[key]["name"]
+        for name, s in section.items():
+            if not isinstance(s, dict) or "cell" not in s:
+                continue
+            if s.get("rows"):
+                rows = s.get("count") or LAYOUT[key]["table"]["rows"]
+                t = model.times(Params().dt, rows)
+                out.append(Expected(sheet, name, s["cell"], s["anchor"], True, 0, rows - 1,
+                                    t[0], t[1], t[-1]))
+                continue
+            offset = s["min"] if s["min"] < 0 else 0.0
+            pmin = round((s["min"] - offset) / s["step"])
+            pmax = round((s["max"] - offset) / s["step"])
+            out.append(Expected(sheet, name, s["cell"], s["anchor"], False, pmin, pmax,
+                                s["min"], s["min"] + s["step"], s["max"], s["step"], offset))
+    return out
+
+
+EXPECTED = expected_bars()
+
+
+def anchor_shape(anchor: str) -> tuple[int, int]:
+    """(columns, rows) an anchor like 'D4:H4' spans."""
+    (c1, r1), (c2, r2) = (_cr(a) for a in anchor.split(":"))
+    return c2 - c1 + 1, r2 - r1 + 1
+
+
+def _cr(ref: str) -> tuple[int, int]:
+    letters, digits = re.fullmatch(r"\$?([A-Z]+)\$?(\d+)", ref).groups()
+    col = 0
+    for ch in letters:
+        col = col * 26 + ord(ch) - 64
+    return col, int(digits)
+
+
+def references(formula: str, cell: str) -> bool:
+    """Whether a formula (LibreOffice's syntax) refers to `cell` ('L41', '$L$41', ...)."""
+    col, row = re.fullmatch(r"([A-Z]+)(\d+)", cell).groups()
+    return re.search(rf"(?<![A-Z$.])(?:\$?{TS}\.|\$?{MS}\.)?\$?{col}\$?{row}(?!\d)",
+                     formula) is not None
+
+
+# -- the workbooks and the LibreOffice session --------------------------------------------------
+
+@pytest.fixture(scope="module")
+def books(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("interactivity")
+    sheets = workbook.build(Params())
+    xlsx = workbook.save(Params(), tmp / "lesson.xlsx")
+    xlsm = workbook.save(Params(), tmp / "lesson.xlsm")
+    bare = tmp / "lesson-no-bars.xlsx"
+    with open(bare, "wb") as f:  # the same workbook without its scroll bars
+        workbook.write(sheets, f)
+    bars = {sheet.name: list(sheet.data.get("scroll_bars", ())) for sheet in sheets}
+    return {"dir": tmp, "sheets": sheets, "xlsx": xlsx, "xlsm": xlsm, "bare": bare, "bars": bars}
+
+
+def build_bar(books, sheet: str, cell: str):
+    """The build's ScrollBar that drives `cell` (its formula reads the bar's linked cell)."""
+    content = next(s for s in books["sheets"] if s.name == sheet).content(cell)
+    found = [b for b in books["bars"][sheet]
+             if isinstance(content, str) and references(content, b.link)]
+    assert len(found) == 1, f"{sheet}!{cell} = {content!r}: {len(found)} bars drive it"
+    return found[0]
+
+
+def _job(books) -> list[dict]:
+    """The scripted LibreOffice session: the .xlsx first, then the .xlsm."""
+    m_bar = build_bar(books, MS, "C4")
+    t_bar = build_bar(books, MS, LAYOUT["mass_spring"]["cells"]["time"])
+    anchors = sorted({f"{s}!{b.anchor}" for s, bars in books["bars"].items() for b in bars}
+                     | {f"{e.sheet}!{e.anchor}" for e in EXPECTED})
+    cells = [f"{e.sheet}!{e.cell}" for e in EXPECTED]
+    u_col, t_col, f_col = TABLE["u"], TABLE["t"], TABLE["anim_u"]
+    vert = f"{VERTICES['x']}{VERTICES['first_row']}:{VERTICES['y']}" \
+           f"{VERTICES['first_row'] + VERTICES['rows'] - 1}"
+    steps = [
+        {"tag": "x.open", "op": "open", "path": str(books["xlsx"])},
+        {"tag": "x.controls", "op": "controls"},
+        {"tag": "x.events", "op": "events"},
+        {"tag": "x.rects", "op": "rects", "refs": anchors},
+        {"tag": "x.formulas", "op": "formulas", "refs": cells},
+        {"tag": "x.before", "op": "read",
+         "refs": cells + [f"{MS}!{u_col}{FIRST}:{u_col}{LAST}"]},
+        {"tag": "x.set_m", "op": "set", "sheet": MS, "bar": m_bar.name, "value": M_POSITION},
+        {"tag": "x.m_set", "op": "read", "refs": [f"{MS}!C4"]},
+        {"tag": "x.recalc1", "op": "recalc"},
+        {"tag": "x.m_recalc", "op": "read",
+         "refs": [f"{MS}!C4", f"{MS}!{u_col}{FIRST}:{u_col}{LAST}",
+                  f"{MS}!{t_col}{FIRST}:{t_col}{LAST}"]},
+        {"tag": "x.set_t", "op": "set", "sheet": MS, "bar": t_bar.name, "value": TIME_ROW},
+        {"tag": "x.t_set", "op": "read", "refs": [f"{MS}!C9", f"{MS}!F9", f"{MS}!L21"]},
+        {"tag": "x.recalc2", "op": "recalc"},
+        {"tag": "x.t_recalc", "op": "read",
+         "refs": [f"{MS}!C9", f"{MS}!F9", f"{MS}!L21", f"{MS}!{vert}",
+                  f"{MS}!{f_col}{FIRST}:{f_col}{LAST}", f"{MS}!{u_col}{FIRST}:{u_col}{LAST}"]},
+    ]
+    for e in EXPECTED:  # last: each bar to its ends and one step, the cell read each time
+        content = next(s for s in books["sheets"] if s.name == e.sheet).content(e.cell)
+        if not any(isinstance(content, str) and references(content, b.link)
+                   for b in books["bars"].get(e.sheet, ())):
+            continue  # no bar drives it: the range test says so, the sweep test fails
+        bar = build_bar(books, e.sheet, e.cell)
+        for label, position in (("min", e.pmin), ("next", e.pmin + 1), ("max", e.pmax)):
+            steps += [{"tag": f"x.sweep.{e.sheet}.{e.key}.{label}.set", "op": "set",
+                       "sheet": e.sheet, "bar": bar.name, "value": position},
+                      {"tag": f"x.sweep.{e.sheet}.{e.key}.{label}", "op": "read",
+                       "refs": [f"{e.sheet}!{e.cell}"]}]
+    steps.append({"tag": "x.close", "op": "close"})
+
+    formulas = [f"{MS}!{r}" for r in ("C9", "F9", "F13", "F14", "F513", "H13", "H14", "I13",
+                                       "I14", "I513")] + \
+               [f"{TS}!{r}" for r in ("E13", "F13", "G13", "E14", "F14", "G14", "G513")]
+    steps += [
+        {"tag": "m.open", "op": "open", "path": str(books["xlsm"]), "macros": True},
+        {"tag": "m.controls", "op": "controls"},
+        {"tag": "m.events", "op": "events"},
+        {"tag": "m.modules", "op": "modules"},
+        {"tag": "m.formulas0", "op": "formulas", "refs": formulas},
+        {"tag": "m.animate", "op": "run", "macro": "Animation.Animate"},
+        {"tag": "m.animated", "op": "read",
+         "refs": [f"{MS}!B13:D513", f"{MS}!F13:F513", f"{MS}!H13:I513", f"{MS}!C9",
+                  f"{MS}!F9", f"{MS}!B513", f"{TS}!A13:C513", f"{TS}!E13:G513"]},
+        {"tag": "m.reset", "op": "run", "macro": "Animation.ResetAnimation"},
+        {"tag": "m.formulas_reset", "op": "formulas", "refs": formulas},
+        {"tag": "m.recalc", "op": "recalc"},
+        {"tag": "m.after_reset", "op": "read",
+         "refs": [f"{MS}!C9", f"{MS}!F9", f"{MS}!B513", f"{MS}!F13:F513", f"{MS}!H13:I513",
+                  f"{TS}!E13:G513"]},
+        # after the reset, the time bar drives the animated curve again
+        {"tag": "m.set_t", "op": "set", "sheet": MS, "bar": t_bar.name, "value": TIME_ROW},
+        {"tag": "m.recalc2", "op": "recalc"},
+        {"tag": "m.t_after_reset", "op": "read",
+         "refs": [f"{MS}!F9", f"{MS}!C13:C513", f"{MS}!F13:F513", f"{MS}!H13:I513"]},
+        # the bars' assigned macro: animate, then move the m bar two ways
+        {"tag": "m.animate2", "op": "run", "macro": "Animation.Animate"},
+        {"tag": "m.model_set", "op": "set", "sheet": MS, "bar": m_bar.name, "value": 60},
+        {"tag": "m.after_model_set", "op": "formulas", "refs": [f"{MS}!F9", f"{MS}!F14"]},
+        {"tag": "m.fire", "op": "fire", "sheet": MS, "bar": m_bar.name,
+         "value": FIRE_POSITION},
+        {"tag": "m.after_fire", "op": "formulas", "refs": [f"{MS}!F9", f"{MS}!F14"]},
+        {"tag": "m.after_fire_values", "op": "read", "refs": [f"{MS}!{m_bar.link}", f"{MS}!C4"]},
+        {"tag": "m.close", "op": "close"},
+    ]
+    return steps
+
+
+def _processes_mentioning(text: str) -> list[int]:
+    found = []
+    for pid in os.listdir("/proc"):
+        if pid.isdigit():
+            try:
+                with open(f"/proc/{pid}/cmdline", "rb") as f:
+                    if text.encode() in f.read():
+                        found.append(int(pid))
+            except OSError:
+                pass
+    return found
+
+
+@pytest.fixture(scope="module")
+def lo(books):
+    """Results of the LibreOffice session, by step tag (one soffice, stopped at the end)."""
+    require_programs("soffice")
+    python = uno_python()
+    profile = books["dir"] / "lo-profile"
+    job = books["dir"] / "job.json"
+    job.write_text(json.dumps({"profile": str(profile), "steps": _job(books)}), encoding="utf-8")
+    proc = subprocess.Popen([python, str(HELPER), str(job)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, start_new_session=True)
+    try:
+        out, err = proc.communicate(timeout=HELPER_TIMEOUT)
+    except subprocess.TimeoutExpired:
+        proc.terminate()  # the helper stops its soffice on SIGTERM
+        try:
+            proc.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            pass
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        proc.communicate()
+        pytest.fail(f"the UNO helper timed out after {HELPER_TIMEOUT} s")
+    finally:
+        left = _processes_mentioning(str(profile))
+        for pid in left:  # only processes started with our private profile
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+    assert proc.returncode == 0, err.decode(errors="replace")[-3000:]
+    assert not left, f"soffice processes left running with our profile: {left}"
+    result = json.loads(out)
+    results = result["results"]
+    failed = {tag: r["exception"] for tag, r in results.items()
+              if isinstance(r, dict) and "exception" in r}
+    print(f"LibreOffice session: {result['total_s']} s (start {result['start_s']} s)")
+    results["_failed"] = failed
+    return results
+
+
+def ok(lo, tag):
+    """The result of one step, failing the test if that step raised in LibreOffice."""
+    assert tag not in lo["_failed"], f"step {tag} failed in LibreOffice:\n{lo['_failed'][tag]}"
+    return lo[tag]
+
+
+def column(rows) -> np.ndarray:
+    return np.array([r[0] for r in rows], dtype=float)
+
+
+def default_params(**changes) -> Params:
+    return replace(Params(), **changes)
+
+
+# -- LibreOffice imports every scroll bar ------------------------------------------------------
+
+@pytest.mark.parametrize("variant", ["x", "m"])
+def test_libreoffice_imports_every_scroll_bar_the_build_lists(books, lo, variant):
+    """Each ScrollBar of the build is a LibreOffice scroll bar on its sheet, bound to its own
+    linked cell on that sheet, with the same range, steps, value, orientation and place."""
+    got = ok(lo, f"{variant}.controls")
+    rects = ok(lo, "x.rects")
+    wanted = [b for bars in books["bars"].values() for b in bars]
+    assert len([b for b in wanted if b.sheet == MS]) >= 6  # m, c, k, u0, v0, time
+    assert len(got) == len(wanted), [c["name"] for c in got]
+    for bar in wanted:
+        found = [c for c in got if c["sheet"] == bar.sheet and c["name"] == bar.name]
+        assert len(found) == 1, (bar, got)
+        c = found[0]
+        assert c["binding"] == "com.sun.star.comp.sheet.OCellValueBinding", c
+        assert c["linked_cell"] == f"{bar.sheet}!{bar.link}", c
+        assert c["linked_sheet"] == c["sheet"] == bar.sheet, c
+        assert (c["min"], c["max"], c["inc"], c["page"], c["value"]) == \
+            (bar.min, bar.max, bar.inc, bar.page, bar.value), c
+        assert c["orientation"] == ("horizontal" if bar.horizontal else "vertical"), c
+        anchor = rects[f"{bar.sheet}!{bar.anchor}"]
+        assert np.allclose(c["rect"], anchor, atol=20), (c["rect"], anchor)  # 0.2 mm
+
+
+def test_scroll_bar_ranges_are_those_of_controls_toml(lo):
+    """For every bar controls.toml lists: exactly one LibreOffice bar feeds its cell's formula;
+    its range is the toml's min..max in steps of `step` (m: positions 1..200 for 0.1..20), one
+    line step is one `step`, it lies on its anchor in the anchor's orientation, and it starts at
+    the default parameter value."""
+    got = ok(lo, "x.controls")
+    formulas = ok(lo, "x.formulas")
+    before = ok(lo, "x.before")
+    rects = ok(lo, "x.rects")
+    assert {e.key for e in EXPECTED if e.sheet == MS} >= {"m", "c", "k", "u0", "v0", "time"}
+    m = next(e for e in EXPECTED if e.sheet == MS and e.key == "m")
+    assert (m.pmin, m.pmax) == (1, 200)
+    params, t = Params(), model.times(Params().dt, ROWS)
+    for e in EXPECTED:
+        ref = f"{e.sheet}!{e.cell}"
+        feeding = [c for c in got if c["linked_cell"] and c["linked_sheet"] == e.sheet
+                   and references(formulas[ref], c["linked_cell"].split("!")[1])]
+        assert len(feeding) == 1, (ref, formulas[ref], [c["linked_cell"] for c in got])
+        c = feeding[0]
+        assert c["sheet"] == e.sheet, c
+        assert (c["min"], c["max"], c["inc"]) == (e.pmin, e.pmax, 1), (e, c)
+        cols, rows = anchor_shape(e.anchor)
+        assert c["orientation"] == ("horizontal" if cols > rows else "vertical"), (e, c)
+        assert np.allclose(c["rect"], rects[f"{e.sheet}!{e.anchor}"], atol=20), (e, c)
+        start = t[c["value"]] if e.rows else e.value(c["value"])
+        default = t[-1] if e.rows else getattr(params, e.key, None)
+        if default is not None:
+            assert start == pytest.approx(default, rel=1e-12, abs=1e-12), (e, c)
+            assert before[ref] == pytest.approx(default, rel=1e-12, abs=1e-12), (e, before[ref])
+
+
+def test_each_bar_sweeps_its_cell_from_min_to_max_in_steps(lo):
+    """Moving each bar in LibreOffice to its first, second and last position puts the toml's
+    min, min + step and max in the cell it drives (the time bar: the first, second and last
+    time of the table)."""
+    for e in EXPECTED:
+        ref = f"{e.sheet}!{e.cell}"
+        seen = {label: ok(lo, f"x.sweep.{e.sheet}.{e.key}.{label}")[ref]
+                for label in ("min", "next", "max")}
+        want = {"min": e.vmin, "next": e.vnext, "max": e.vmax}
+        for label in want:
+            assert seen[label] == pytest.approx(want[label], rel=1e-12, abs=1e-12), \
+                (e.key, label, seen, want)
+
+
+# -- moving bars through UNO -------------------------------------------------------------------
+
+def test_m_scroll_bar_sets_the_mass_and_the_motion(lo):
+    """ScrollValue = 137 on the m bar: C4 = 13.7 and, recalculated, u(t) in C13:C513 is the
+    model's motion for m = 13.7 (the other inputs as the defaults)."""
+    assert ok(lo, "x.m_set")[f"{MS}!C4"] == M_POSITION / 10  # written and recalculated at once
+    after = ok(lo, "x.m_recalc")
+    assert after[f"{MS}!C4"] == M_POSITION / 10
+    p = default_params(m=M_POSITION / 10)
+    t = model.times(p.dt, ROWS)
+    u, _ = model.motion(p.m, p.c, p.k, p.u0, p.v0, t)
+    got_t = column(after[f"{MS}!B{FIRST}:B{LAST}"])
+    got_u = column(after[f"{MS}!C{FIRST}:C{LAST}"])
+    np.testing.assert_allclose(got_t, t, rtol=0, atol=1e-12 * t[-1])
+    np.testing.assert_allclose(got_u, u, rtol=0, atol=1e-9 * np.abs(u).max())
+    before_u = column(ok(lo, "x.before")[f"{MS}!C{FIRST}:C{LAST}"])
+    assert np.abs(got_u - before_u).max() > 0.1 * np.abs(before_u).max()  # it really moved
+
+
+def test_time_scroll_bar_moves_time_spring_and_animated_curve(lo):
+    """ScrollValue = 173 on the time bar: C9 = t₁₇₃, the flag F9 = 1, L21 = u(t₁₇₃), the spring's
+    vertices follow u(t₁₇₃), and F13:F513 shows u up to C9 and #N/A after it."""
+    p = default_params(m=M_POSITION / 10)
+    t = model.times(p.dt, ROWS)
+    u, _ = model.motion(p.m, p.c, p.k, p.u0, p.v0, t)
+    scale = np.abs(u).max()
+    for tag in ("x.t_set", "x.t_recalc"):
+        got = ok(lo, tag)
+        assert got[f"{MS}!C9"] == pytest.approx(t[TIME_ROW], rel=1e-13), tag
+        assert got[f"{MS}!F9"] == 1, tag
+        assert got[f"{MS}!L21"] == pytest.approx(u[TIME_ROW], abs=1e-9 * scale), tag
+    got = ok(lo, "x.t_recalc")
+    s = model.spring(float(u[TIME_ROW]), GEOMETRY["L0"], GEOMETRY["S"], GEOMETRY["N"])
+    vert = np.array(next(v for k, v in got.items() if k.startswith(f"{MS}!{VERTICES['x']}")),
+                    dtype=float)
+    assert vert.shape == (VERTICES["rows"], 2)
+    np.testing.assert_allclose(vert[:, 0], s.x, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(vert[:, 1], s.y, rtol=0, atol=1e-9 * GEOMETRY["L0"])
+    shown = [r[0] for r in got[f"{MS}!F{FIRST}:F{LAST}"]]
+    assert all(isinstance(v, float) for v in shown[:TIME_ROW + 1]), shown[:TIME_ROW + 1]
+    np.testing.assert_allclose(shown[:TIME_ROW + 1], u[:TIME_ROW + 1], rtol=0, atol=1e-9 * scale)
+    assert all(v == {"error": NA_ERROR} for v in shown[TIME_ROW + 1:]), \
+        [v for v in shown[TIME_ROW + 1:] if v != {"error": NA_ERROR}][:5]
+
+
+# -- the .xlsm: its VBA, the button, the macros ------------------------------------------------
+
+def test_oletools_recovers_the_animation_module_exactly(books):
+    """The Animation module in the .xlsm's vbaProject.bin is animation_macro(sheets), with CRLF
+    line ends after its Attribute line, and its ResetAnimation carries the workbook's formulas."""
+    with zipfile.ZipFile(books["xlsm"]) as z:
+        project = z.read("xl/vbaProject.bin")
+    parser = VBA_Parser("vbaProject.bin", data=project, relaxed=False)
+    try:
+        assert parser.detect_vba_macros()
+        found = {stream: code for _, stream, _, code in parser.extract_all_macros()}
+    finally:
+        parser.close()
+    source = workbook.animation_macro(books["sheets"]).replace("\r\n", "\n")
+    if not source.endswith("\n"):
+        source += "\n"
+    assert found["VBA/Animation"] == 'Attribute VB_Name = "Animation"\r\n' + \
+        source.replace("\n", "\r\n")
+    formulas = openpyxl.load_workbook(books["xlsx"])
+    for sheet, cell in ((MS, "C9"), (MS, "F9"), (MS, "F13"), (MS, "H13"), (MS, "I13"),
+                        (TS, "E13"), (TS, "F13"), (TS, "G13")):
+        text = formulas[sheet][cell].value
+        assert isinstance(text, str) and text.startswith("="), (sheet, cell, text)
+        assert f'.Formula = "{text.replace(chr(34), chr(34) * 2)}"' in found["VBA/Animation"], \
+            (sheet, cell, text)
+
+
+def test_libreoffice_imports_the_project_and_binds_the_button(books, lo):
+    modules = ok(lo, "m.modules")
+    assert modules is not None, "LibreOffice found no VBAProject library"
+    assert {"Animation", "ThisWorkbook", "Sheet1", "Sheet2"} <= set(modules)
+    text = modules["Animation"]
+    assert "Option VBASupport 1" in text
+    assert workbook.animation_macro(books["sheets"]).replace("\r\n", "\n").strip() in \
+        text.replace("\r\n", "\n")
+    events = ok(lo, "m.events")
+    buttons = [e for e in events if e[2] == "Animation"]
+    assert len(buttons) == 1 and buttons[0][0] == MS, events
+    assert ["XActionListener", "actionPerformed", "Script", MACRO_URL.format("Animate")] in \
+        buttons[0][3], buttons
+
+
+def test_animate_copies_the_motion_into_the_animation_columns(lo):
+    ok(lo, "m.animate")
+    got = ok(lo, "m.animated")
+    btd = got[f"{MS}!B13:D513"]
+    assert len(btd) == ROWS and all(isinstance(v, float) for row in btd for v in row)
+    assert got[f"{MS}!F13:F513"] == [[row[1]] for row in btd]
+    assert got[f"{MS}!H13:I513"] == [[row[1], row[2]] for row in btd]
+    assert got[f"{TS}!E13:G513"] == got[f"{TS}!A13:C513"]
+    assert got[f"{MS}!C9"] == got[f"{MS}!B513"] == btd[-1][0]
+    assert got[f"{MS}!F9"] == 1
+    print(f"Animate ran in {lo['m.animate']['seconds']} s")
+
+
+def test_reset_animation_restores_the_first_row_and_the_flag(lo):
+    """After Animate then ResetAnimation, C9, F9 and the first row of every animation column
+    hold the formulas they had on load (LibreOffice's syntax on both sides), F9 is 0 again and
+    the animated curves are #N/A."""
+    ok(lo, "m.reset")
+    before, after = ok(lo, "m.formulas0"), ok(lo, "m.formulas_reset")
+    for ref in (f"{MS}!C9", f"{MS}!F9", f"{MS}!F13", f"{MS}!H13", f"{MS}!I13", f"{TS}!E13",
+                f"{TS}!F13", f"{TS}!G13"):
+        assert before[ref].startswith("="), (ref, before[ref])
+        assert after[ref] == before[ref], ref
+    values = ok(lo, "m.after_reset")
+    assert values[f"{MS}!F9"] == 0
+    assert values[f"{MS}!C9"] == values[f"{MS}!B513"]
+    assert values[f"{MS}!F13:F513"][0] == [{"error": NA_ERROR}]
+
+
+def test_reset_animation_restores_every_rows_formula(lo):
+    """Range("F13:F513").Formula = "=...B13...C13..." must give F14 its own row's formula (B14,
+    C14), as Excel fills a range.  LibreOffice 7.4 writes the same text into every cell: after
+    ResetAnimation F14..F513 all read row 13, and moving the time bar would draw a flat line."""
+    ok(lo, "m.animate")
+    ok(lo, "m.reset")
+    before, after = ok(lo, "m.formulas0"), ok(lo, "m.formulas_reset")
+    assert "B14" in before[f"{MS}!F14"] and "C14" in before[f"{MS}!F14"], before
+    wrong = {ref: after[ref] for ref in before if after[ref] != before[ref]}
+    assert not wrong, f"formulas not restored per row: {wrong}"
+    values = ok(lo, "m.after_reset")
+    assert all(row == [{"error": NA_ERROR}] for row in values[f"{MS}!F13:F513"])
+    assert all(row == [{"error": NA_ERROR}] * 2 for row in values[f"{MS}!H13:I513"])
+    assert all(row == [{"error": NA_ERROR}] * 3 for row in values[f"{TS}!E13:G513"])
+
+
+def test_time_bar_animates_the_curves_again_after_reset(lo):
+    """After Animate and ResetAnimation, moving the time bar to row 173 shows u and v up to that
+    row in the animated columns and #N/A after it, as on a fresh workbook."""
+    ok(lo, "m.reset")
+    ok(lo, "m.set_t")
+    got = ok(lo, "m.t_after_reset")
+    assert got[f"{MS}!F9"] == 1
+    u = [r[0] for r in got[f"{MS}!C13:C513"]]
+    na = {"error": NA_ERROR}
+    want_f = [[u[i] if i <= TIME_ROW else na] for i in range(ROWS)]
+    bad = [FIRST + i for i in range(ROWS) if got[f"{MS}!F13:F513"][i] != want_f[i]]
+    assert not bad, f"F column wrong in rows {bad[:3]}...{bad[-3:]} ({len(bad)} rows): " \
+        f"F14 = {got[f'{MS}!F13:F513'][1]}, want {want_f[1]}"
+    bad_h = [FIRST + i for i in range(ROWS)
+             if got[f"{MS}!H13:I513"][i][0] != want_f[i][0]]
+    assert not bad_h, f"H column wrong in {len(bad_h)} rows"
+
+
+def test_scroll_bars_are_assigned_reset_animation_in_the_xlsm_only(books, lo):
+    """LibreOffice imports x:FmlaMacro as each bar's adjustmentValueChanged script event; the
+    .xlsx's bars have none.  A user's move (the control's own adjustment event) runs
+    ResetAnimation: the flag's formula is back."""
+    reset = MACRO_URL.format("ResetAnimation")
+    names = {b.name for bars in books["bars"].values() for b in bars}
+    for tag, want in (("m.events", [["XAdjustmentListener", "adjustmentValueChanged", "Script",
+                                     reset]]), ("x.events", [])):
+        bars = [e for e in ok(lo, tag) if e[1] in names]
+        assert len(bars) == len(names), (tag, bars)
+        for e in bars:
+            assert e[3] == want, (tag, e)
+    ok(lo, "m.animate2")
+    ok(lo, "m.model_set")
+    formulas0 = ok(lo, "m.formulas0")
+    after_set = ok(lo, "m.after_model_set")
+    print("after model.ScrollValue = 60 on the animated sheet, F9 holds "
+          f"{after_set[f'{MS}!F9']!r}: the assigned macro "
+          f"{'ran' if after_set[f'{MS}!F9'] == formulas0[f'{MS}!F9'] else 'did not run'}")
+    ok(lo, "m.fire")
+    assert ok(lo, "m.after_fire")[f"{MS}!F9"] == formulas0[f"{MS}!F9"]
+    m_bar = build_bar(books, MS, "C4")
+    values = ok(lo, "m.after_fire_values")
+    assert values[f"{MS}!{m_bar.link}"] == FIRE_POSITION
+    assert values[f"{MS}!C4"] == FIRE_POSITION / 10
+
+
+# -- Gnumeric, openpyxl, the package -----------------------------------------------------------
+
+@pytest.mark.parametrize("variant", ["xlsx", "xlsm"])
+def test_gnumeric_opens_the_workbook_without_complaint(books, variant):
+    """ssconvert --recalc reads the workbook printing nothing beyond the harness's allow-list,
+    and computes the default motion."""
+    values = gnumeric_values(books[variant])
+    if variant == "xlsx":  # the .xlsm's button and bar macros give allow-listed VML notes
+        assert LAST_RUN["ssconvert"].stderr.strip() == "", LAST_RUN["ssconvert"].stderr
+    assert set(values) >= {MS, TS}
+    rows = values[MS]
+    p = Params()
+    assert rows[3][2] == pytest.approx(p.m, rel=1e-15)  # C4, from its scroll bar's helper
+    u, _ = model.motion(p.m, p.c, p.k, p.u0, p.v0, model.times(p.dt, ROWS))
+    got = np.array([rows[r - 1][2] for r in range(FIRST, LAST + 1)], dtype=float)
+    np.testing.assert_allclose(got, u, rtol=0, atol=1e-9 * np.abs(u).max())
+
+
+@pytest.mark.parametrize("variant", ["xlsx", "xlsm"])
+def test_gnumeric_reads_every_scroll_bar(books, variant, tmp_path):
+    """Gnumeric's own file lists each bar of the build with its linked cell, range and value."""
+    require_programs("ssconvert")
+    out = tmp_path / "book.gnumeric"
+    run = subprocess.run(["ssconvert", str(books[variant]), str(out)], capture_output=True,
+                         text=True, timeout=120, start_new_session=True)
+    assert run.returncode == 0 and out.is_file(), run.stderr
+    xml = gzip.decompress(out.read_bytes()).decode()
+    got = sorted(tuple(re.search(f'{k}="([^"]*)"', b).group(1)
+                       for k in ("Input", "Min", "Max", "Inc", "Page", "Value", "Horizontal"))
+                 for b in re.findall(r"<gnm:SheetWidgetScrollbar\b[^>]*>", xml))
+    want = sorted((f"{b.sheet}!${re.match('[A-Z]+', b.link).group()}$"
+                   f"{re.search('[0-9]+', b.link).group()}", str(b.min), str(b.max), str(b.inc),
+                   str(b.page), str(b.value), "1" if b.horizontal else "0")
+                  for bars in books["bars"].values() for b in bars)
+    assert got == want
+
+
+def test_openpyxl_loads_both_variants(books):
+    for path, kwargs in ((books["xlsx"], {}), (books["xlsm"], {}),
+                         (books["xlsm"], {"keep_vba": True})):
+        wb = openpyxl.load_workbook(path, **kwargs)
+        assert wb.sheetnames[:2] == [MS, TS]
+        assert wb[MS]["C4"].value.startswith("=")
+    assert wb.vba_archive is not None
+    assert "xl/vbaProject.bin" in wb.vba_archive.namelist()
+
+
+@pytest.mark.parametrize("variant", ["xlsx", "xlsm"])
+def test_package_is_sound(books, variant):
+    check_package(books[variant])
+
+
+# -- the picture -------------------------------------------------------------------------------
+
+GREY = np.array([215, 215, 215])  # LibreOffice's scroll-bar track
+
+
+def _grey(pixels: np.ndarray) -> np.ndarray:
+    return (np.abs(pixels.astype(int) - GREY) <= 12).all(axis=2)
+
+
+def test_libreoffice_draws_the_scroll_bars_on_their_anchors(books, lo):
+    """Printed by LibreOffice, the workbook differs from the same workbook without scroll bars
+    only on the bars' anchors, and every anchor is drawn (mostly the track's grey)."""
+    require_programs("soffice", "pdftoppm")
+    out = RENDER_DIR / "interactivity"
+    with_bars = render_png(books["xlsx"], out, dpi=100)
+    without = render_png(books["bare"], out, dpi=100)
+    assert len(with_bars) == len(without) == len(books["sheets"])  # one page per sheet
+    rects = ok(lo, "x.rects")
+    for page, bare, sheet in zip(with_bars, without, books["sheets"]):
+        a, b = read_png(page), read_png(bare)
+        assert a.shape == b.shape
+        diff = (a != b).any(axis=2)
+        bars = books["bars"][sheet.name]
+        if not bars:
+            assert not diff.any(), f"{page}: differs without scroll bars on {sheet.name}"
+            continue
+        ys, xs = np.nonzero(diff)
+        boxes = np.array([rects[f"{sheet.name}!{bar.anchor}"] for bar in bars], dtype=float)
+        left, top = boxes[:, 0].min(), boxes[:, 1].min()
+        right, bottom = (boxes[:, 0] + boxes[:, 2]).max(), (boxes[:, 1] + boxes[:, 3]).max()
+        sx = (xs.max() + 1 - xs.min()) / (right - left)
+        sy = (ys.max() + 1 - ys.min()) / (bottom - top)
+        assert sx == pytest.approx(sy, rel=0.05), "the drawn region is not the anchors' shape"
+        covered = np.zeros_like(diff)
+        for bar, (x, y, w, h) in zip(bars, boxes):
+            x0 = int(round(xs.min() + (x - left) * sx))
+            y0 = int(round(ys.min() + (y - top) * sy))
+            x1 = int(round(xs.min() + (x + w - left) * sx))
+            y1 = int(round(ys.min() + (y + h - top) * sy))
+            inner = (slice(y0 + 1, y1 - 1), slice(x0 + 1, x1 - 1))
+            area = (y1 - y0 - 2) * (x1 - x0 - 2)
+            assert area > 0, (bar.name, x0, y0, x1, y1)
+            assert diff[inner].sum() >= 0.6 * area, (bar.name, diff[inner].sum(), area)
+            assert _grey(a[inner]).sum() >= 0.4 * area, (bar.name, _grey(a[inner]).sum(), area)
+            assert _grey(b[inner]).sum() == 0, bar.name
+            covered[max(y0 - 2, 0):y1 + 2, max(x0 - 2, 0):x1 + 2] = True
+        assert (diff & ~covered).sum() == 0, "pixels changed outside the bars' anchors"
+        print(f"{page.name}: {len(bars)} scroll bars drawn, {int(diff.sum())} pixels differ "
+              f"from {bare.name}, {int(_grey(a).sum())} track-grey pixels")
