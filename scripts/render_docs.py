@@ -1,5 +1,6 @@
-"""Render the README's pictures: the charts of sheet 1 for the paper's parameter studies
-(figures 13–15) and the default workbook, as LibreOffice draws them, into docs/.
+"""Render the README's pictures as LibreOffice draws them, into docs/: the charts of sheet 1
+for the default workbook and the paper's parameter studies (figures 13–15), the parameter block
+with its scroll bars, and sheet 2 (the default oblique view and the 0/0/0 view).
 
 Run: python scripts/render_docs.py   (needs soffice, pdftoppm and ImageMagick's convert)
 """
@@ -28,8 +29,9 @@ STUDIES = {
     "figure15a_u0pos_v0zero": dict(FIG2, u0=1.9, v0=0),
     "figure15b_u0neg_v0pos": dict(FIG2, u0=-1.9, v0=6),
     "overdamped_c3sqrtmk": dict(FIG2, c=3 * (5.1 * 250) ** 0.5),
+    "time_state_000": dict(FIG2, theta_v=0, theta_u=0, theta_t=0),
 }
-CHARTS_FROM = 0.515  # sheet 1's charts start this far across the printed page (column U)
+CHARTS_FROM = 0.51  # sheet 1's charts start this far across the printed page (column U)
 
 
 def main() -> None:
@@ -45,6 +47,12 @@ def main() -> None:
                             "+repage", "-bordercolor", "white", "-border", "6", str(out)],
                            check=True)
             print(out.relative_to(REPO))
+            if name in ("default", "time_state_000"):  # sheet 2: the whole page
+                sheet2 = docs / f"time_state_{'default' if name == 'default' else '000'}.png"
+                pages = sorted(Path(tmp).glob(f"{name}-*.png"))
+                subprocess.run(["convert", str(pages[1]), "-trim", "+repage", "-bordercolor",
+                                "white", "-border", "6", str(sheet2)], check=True)
+                print(sheet2.relative_to(REPO))
             if name == "default":  # the parameter block with its scroll bars, as a student sees it
                 top = docs / "sheet1_scroll_bars.png"
                 subprocess.run(["convert", str(page), "-crop", "52%x24%+0+0", "+repage", "-trim",
