@@ -1,7 +1,8 @@
 """Build-speed and memory figures for the default workbook (a benchmark, not a test).
 
 Prints, as medians of several runs:
-  - the in-process build time of the default workbook (xlbuild.workbook.build + write);
+  - the in-process build time of the default workbook (xlbuild.workbook.build + package: cells,
+    charts, scroll bars);
   - the floor: the same cells and formulas written by a bare XlsxWriter loop from precomputed
     values, which no generator can beat, and the ratio of the two (target <= 1.5);
   - the CLI's wall time, `python -m xlbuild` in a fresh process (target <= 0.4 s);
@@ -36,14 +37,18 @@ def timed(fn, runs):
 
 
 def floor_writer(sheets):
-    """The same cells, formulas, cached values and formats, written by a bare loop."""
-    cells = [(s.name, [(c.row, c.col, c.content, c.value, c.style) for c in s.cells]) for s in sheets]
+    """The same cells, formulas, cached values, array blocks and formats, written by a bare
+    loop (no charts, no scroll bars: those are what a generator adds beyond cells)."""
+    cells = [(s.name, [(c.row, c.col, c.content, c.value, c.style) for c in s.cells],
+              s.data.get("arrays", ())) for s in sheets]
 
     def run():
         wb = xlsxwriter.Workbook(io.BytesIO(), {"in_memory": True})
         fmts = {k: wb.add_format(v) for k, v in workbook.STYLES.items()}
-        for name, rows in cells:
+        for name, rows, arrays in cells:
             ws = wb.add_worksheet(name)
+            for block in arrays:
+                workbook._write_array(ws, block, fmts[block.style])
             for r, c, content, value, style in rows:
                 f = fmts.get(style)
                 if isinstance(content, str) and content.startswith("="):
@@ -70,7 +75,7 @@ def main():
     ap.add_argument("--runs", type=int, default=7)
     runs = ap.parse_args().runs
     p = Params()
-    build = timed(lambda: workbook.write(workbook.build(p), io.BytesIO()), runs)
+    build = timed(lambda: workbook.package(workbook.build(p)), runs)
     floor = timed(floor_writer(workbook.build(p)), runs)
     with tempfile.TemporaryDirectory() as d:
         cli_run(d)  # warm the file cache

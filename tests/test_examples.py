@@ -1,0 +1,26 @@
+"""The runnable examples under examples/ still run and write what they say."""
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+from workbooks import cached
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def test_figure3_example(tmp_path):
+    subprocess.run([sys.executable, str(EXAMPLES / "figure3.py")], cwd=tmp_path, check=True,
+                   capture_output=True, timeout=60)
+    values = cached(tmp_path / "figure3.xlsx")["MassSpring"]
+    assert (values["C4"], values["C5"], values["C6"], values["J4"]) == (1.9, 0.4, 51, 5)
+
+
+def test_parameter_studies_example(tmp_path):
+    subprocess.run([sys.executable, str(EXAMPLES / "parameter_studies.py"), str(tmp_path)],
+                   check=True, capture_output=True, timeout=120)
+    books = sorted(p.name for p in tmp_path.glob("*.xlsx"))
+    assert len(books) == 6 and books[0].startswith("figure13a")
+    assert cached(tmp_path / "figure13a_stiffness_k8.xlsx")["MassSpring"]["C6"] == 8
+    assert cached(tmp_path / "figure14b_no_damping_c0.xlsx")["MassSpring"]["C5"] == 0
