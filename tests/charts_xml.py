@@ -63,35 +63,34 @@ def _drawing_rels(z) -> dict[str, str]:
     return rels
 
 
-def _anchors(z) -> dict[str, tuple[int, int, int, int]]:
-    """chart part -> (from col, from row, to col, to row), zero-based, of its drawing anchor."""
-    out = {}
-    for chart, (drawing, rid) in _drawing_rels(z).items():
-        root = ET.fromstring(z.read(drawing))
-        for anchor in root:
-            chart_el = anchor.find(".//c:chart", NS)
-            if chart_el is not None and chart_el.get(f"{{{NS['r']}}}id") == rid:
-                fr, to = anchor.find("xdr:from", NS), anchor.find("xdr:to", NS)
-                g = lambda e, k: int(e.find(f"xdr:{k}", NS).text)  # noqa: E731
-                out[chart] = (g(fr, "col"), g(fr, "row"), g(to, "col"), g(to, "row"))
-    return out
-
-
 EMU_PER_PX = 9525
 DEFAULT_COL_PX, DEFAULT_ROW_PX = 64, 20
+
+
+def _chart_anchors(z):
+    """(chart part, its drawing's two-cell anchor element) for every chart in the package."""
+    for chart, (drawing, rid) in _drawing_rels(z).items():
+        for anchor in ET.fromstring(z.read(drawing)):
+            chart_el = anchor.find(".//c:chart", NS)
+            if chart_el is not None and chart_el.get(f"{{{NS['r']}}}id") == rid:
+                yield chart, anchor.find("xdr:from", NS), anchor.find("xdr:to", NS)
+
+
+def _g(e, k: str) -> int:
+    return int(e.find(f"xdr:{k}", NS).text)
+
+
+def _anchors(z) -> dict[str, tuple[int, int, int, int]]:
+    """chart part -> (from col, from row, to col, to row), zero-based, of its drawing anchor."""
+    return {chart: (_g(fr, "col"), _g(fr, "row"), _g(to, "col"), _g(to, "row"))
+            for chart, fr, to in _chart_anchors(z)}
 
 
 def _sizes(z) -> dict[str, tuple[int, int]]:
     """chart part -> (width, height) in EMU from its two-cell anchor, over default-size cells."""
     out = {}
-    for chart, (drawing, rid) in _drawing_rels(z).items():
-        root = ET.fromstring(z.read(drawing))
-        for anchor in root:
-            chart_el = anchor.find(".//c:chart", NS)
-            if chart_el is not None and chart_el.get(f"{{{NS['r']}}}id") == rid:
-                fr, to = anchor.find("xdr:from", NS), anchor.find("xdr:to", NS)
-                g = lambda e, k: int(e.find(f"xdr:{k}", NS).text)  # noqa: E731
-                cx = (g(to, "col") - g(fr, "col")) * DEFAULT_COL_PX * EMU_PER_PX + g(to, "colOff") - g(fr, "colOff")
-                cy = (g(to, "row") - g(fr, "row")) * DEFAULT_ROW_PX * EMU_PER_PX + g(to, "rowOff") - g(fr, "rowOff")
-                out[chart] = (cx, cy)
+    for chart, fr, to in _chart_anchors(z):
+        cx = (_g(to, "col") - _g(fr, "col")) * DEFAULT_COL_PX * EMU_PER_PX + _g(to, "colOff") - _g(fr, "colOff")
+        cy = (_g(to, "row") - _g(fr, "row")) * DEFAULT_ROW_PX * EMU_PER_PX + _g(to, "rowOff") - _g(fr, "rowOff")
+        out[chart] = (cx, cy)
     return out

@@ -14,6 +14,16 @@ def col_index(col: str) -> int:
     return n - 1
 
 
+def col_name(index: int) -> str:
+    """0 -> 'A', 27 -> 'AB' (the inverse of col_index)."""
+    name = ""
+    index += 1
+    while index:
+        index, r = divmod(index - 1, 26)
+        name = chr(65 + r) + name
+    return name
+
+
 def rc(cell: str) -> tuple[int, int]:
     """'C4' -> (3, 2), XlsxWriter's zero-based (row, col)."""
     col, row = split_cell(cell)

@@ -32,7 +32,7 @@ from ..layout import MASS_SPRING as MS
 from ..layout import SHEETS, absolute, split_cell
 from .. import sliders
 from ..params import Params
-from . import Cell, Sheet, col_index
+from . import Cell, Sheet, col_index, col_name
 
 L = SHEETS["time_state"]
 NAME = L.name
@@ -59,20 +59,10 @@ class ArrayFormula:
         return block(self.first, *self.values.shape)
 
 
-def column_name(i: int) -> str:
-    """0 -> 'A', 27 -> 'AB'."""
-    name = ""
-    i += 1
-    while i:
-        i, r = divmod(i - 1, 26)
-        name = chr(65 + r) + name
-    return name
-
-
 def offset(cell: str, rows: int, cols: int) -> str:
     """The cell `rows` down and `cols` right of `cell`: offset('H2', 2, 2) is 'J4'."""
     col, row = split_cell(cell)
-    return f"{column_name(col_index(col) + cols)}{row + rows}"
+    return f"{col_name(col_index(col) + cols)}{row + rows}"
 
 
 def block(first: str, rows: int = 3, cols: int = 3) -> str:
