@@ -70,3 +70,44 @@ def test_recalculated_equals_cached_and_model(engine, tmp_path, case):
         eng = np.array([float(got.get(f"{col}{r}", stored.get(f"{col}{r}")))
                         for r in range(tab.first_row, tab.last_row + 1)])
         assert np.max(np.abs(eng - ref)) <= 1e-9 * np.max(np.abs(ref)), name
+
+
+def _corners():
+    """Positions of every scroll bar at the corners students can reach: all at their minimum,
+    all at their maximum, and the mixed extremes of m, c and k (light and stiff, heavy and soft,
+    light with the strongest damping), with the time bar at t = 0 and at the end."""
+    from xlbuild import workbook
+
+    bars = {b.name.split()[0]: b for s in workbook.build() for b in s.data["scroll_bars"]}
+    lo = {k: b.min for k, b in bars.items()}
+    hi = {k: b.max for k, b in bars.items()}
+    mixes = [
+        dict(lo), dict(hi),
+        dict(lo, c=hi["c"]),                          # lightest, softest, strongest damping
+        dict(hi, c=lo["c"]),                          # heaviest, stiffest, undamped
+        dict(lo, k=hi["k"], c=lo["c"], **{"t": hi["t"]}),  # fastest oscillation
+        dict(hi, k=lo["k"], **{"t": lo["t"]}),        # heaviest, softest, damped, t = 0
+    ]
+    return bars, mixes
+
+
+@pytest.mark.parametrize("corner", range(6))
+def test_every_reachable_scroll_bar_corner_leaves_no_error_cell(engine, corner):
+    """Moving the bars as far as they go gives no #NUM!, #DIV/0! or #VALUE! anywhere."""
+    path, xl = engine
+    bars, mixes = _corners()
+    positions = mixes[corner]
+    inputs = {}
+    for label, pos in positions.items():
+        bar = bars[label]
+        inputs[f"'[{path.name}]{bar.sheet.upper()}'!{bar.link}"] = pos
+    sol = xl.calculate(inputs=inputs)
+    shown = 0
+    for key, v in sol.items():
+        for value in np.ravel(v.value):
+            if isinstance(value, formulas.functions.XlError) or str(value).startswith("#"):
+                assert str(value) == "#N/A", f"{key} -> {value} at {positions}"
+            elif isinstance(value, (int, float, np.floating)) and not isinstance(value, bool):
+                assert math.isfinite(float(value)), f"{key} -> {value} at {positions}"
+                shown += 1
+    assert shown > 5000

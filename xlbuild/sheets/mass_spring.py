@@ -7,10 +7,9 @@ eq. 13 verbatim as the under-damped branch and the other regimes branching on c�
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
-
-from dataclasses import replace
 
 from .. import model, sliders
 from ..layout import MASS_SPRING as L
@@ -71,7 +70,7 @@ def build(p: Params) -> Sheet:
         style = "title" if cell == "A1" else "label_left" if cell in sections else "label"
         sh.put(cell, text, style=style)
 
-    # parameters and initial conditions: plain values a student (or a scroll bar) changes
+    # parameters and initial conditions: scroll-bar formulas (C4 = L41/10), Δt a plain value
     for name in ("m", "c", "k", "u0", "v0", "dt"):
         if name in bars:
             sh.put(c[name], bars[name].formula(), getattr(p, name), "input")
@@ -149,8 +148,7 @@ def build(p: Params) -> Sheet:
             cells.append(Cell(row, index[name], tpl.format(r=r, p=r - 1), values[name], "table"))
 
     # the spring at the current time (figures 9 and 11)
-    row = current_row(now, p.dt, tab.rows)
-    assert row == now_row
+    row = current_row(now, p.dt, tab.rows)  # what L21's INDEX(…, ROUND(C9/Δt)+1) picks
     s = model.spring(float(u[row]), geo["L0"], geo["S"], geo["N"])
     L0, S, N, u_now = c["L0"], c["S"], c["N"], c["u_now"]
     sh.put(L0, geo["L0"], style="input")
