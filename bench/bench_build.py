@@ -7,6 +7,10 @@ Prints, as medians of several runs:
     values, which no generator can beat, and the ratio of the two (target <= 1.5);
   - the CLI's wall time, `python -m xlbuild` in a fresh process (target <= 0.4 s);
   - the CLI's peak resident memory (target <= 80 MB).
+Where the time goes (default workbook, 2 cores): imports ~170 ms (NumPy ~55, XlsxWriter ~50);
+building the cells ~10 ms; XlsxWriter writing them ~105 ms (its per-formula regex checks
+dominate); the charts' cached points ~40 ms; the scroll bars' re-zip ~30 ms (every part is
+inflated and deflated again; copying untouched entries raw would save most of it).
 Run: python bench/bench_build.py [--runs N]
 """
 from __future__ import annotations
