@@ -410,7 +410,7 @@ def test_chart_renders_the_helix_and_at_000_the_time_displacement_curve(workbook
         boxes[view] = _blue_box(pages[1])
         assert ss.count_colour_pixels(pages[1], ORANGE) == 0
         assert boxes[view][0] > 100, (view, boxes[view])  # 80 dpi: a thin line, ~150-400 px
-    (_, w, h), (_, w0, h0) = boxes["default"], boxes["0/0/0"]
+    (_, _, h), (_, w0, h0) = boxes["default"], boxes["0/0/0"]
     assert w0 > 3 * h0, "0/0/0: t against u, wider than tall"
     assert h > 1.5 * h0, "the oblique view shows the helix's depth"
 

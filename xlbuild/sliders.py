@@ -66,7 +66,7 @@ class Slider:
         return max(self.pmin, min(self.pmax, round(self.position)))
 
 
-def plan(sheet_key: str, values: dict[str, float], helper_rows: dict | None = None) -> list[Slider]:
+def plan(sheet_key: str, values: dict[str, float]) -> list[Slider]:
     """The sheet's sliders for a build whose controlled values are `values` (key -> value; a
     'rows' slider takes the row index). Ranges widen to include each value."""
     spec = SPEC[sheet_key]
@@ -79,7 +79,7 @@ def plan(sheet_key: str, values: dict[str, float], helper_rows: dict | None = No
         row += 1
         v = values[key]
         if s.get("rows"):
-            n = int(s.get("count", 0) or values[f"{key}_rows"])
+            n = int(values[f"{key}_rows"])
             out.append(Slider(key, s["label"], s["cell"], helper, s["anchor"], 1, 0, 0, n - 1,
                               float(v), rows=True))
             continue

@@ -103,7 +103,7 @@ def build(p: Params) -> Sheet:
     # the table: t, u(t), v(t), rows 13..513
     t = model.times(p.dt, tab.rows)
     u, v = model.motion(p.m, p.c, p.k, p.u0, p.v0, t)
-    first, last = tab.cell("t", 0), tab.cell("t", tab.rows - 1)
+    last = tab.cell("t", tab.rows - 1)
 
     # the current time (default: the last row) and the animation flag
     now_row = int(bars["time"].position)
