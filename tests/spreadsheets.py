@@ -152,6 +152,28 @@ def require_programs(*names: str) -> None:
         raise RuntimeError("spreadsheet tests need these programs on PATH: " + "; ".join(missing))
 
 
+def run_in_group(cmd: list[str], timeout: float, **kw) -> tuple[int, str, str]:
+    """Run `cmd` in its own process group: (exit status, stdout, stderr). On timeout SIGTERM it
+    (the UNO helpers stop their soffice on it), then SIGKILL the whole group, and raise."""
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            start_new_session=True, **kw)
+    try:
+        out, err = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        proc.terminate()
+        try:
+            proc.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            pass
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        proc.communicate()
+        raise SpreadsheetProgramError(f"timed out after {timeout} s: {' '.join(map(str, cmd[:3]))}")
+    return proc.returncode, out.decode(errors="replace"), err.decode(errors="replace")
+
+
 def uno_python() -> str:
     """Path of a Python that can ``import uno`` (Debian's /usr/bin/python3 with python3-uno)."""
     candidate = os.environ.get("XLBUILD_UNO_PYTHON", "/usr/bin/python3")

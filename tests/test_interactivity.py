@@ -27,7 +27,7 @@ import pytest
 from oletools.olevba import VBA_Parser
 
 from opc_check import check_package
-from spreadsheets import (LAST_RUN, RENDER_DIR, gnumeric_values, read_png, render_png,
+from spreadsheets import (LAST_RUN, RENDER_DIR, gnumeric_values, read_png, render_png, run_in_group,
                           require_programs, uno_python)
 from xlbuild import model, workbook
 from xlbuild.params import Params
@@ -255,22 +255,8 @@ def lo(books):
     profile = books["dir"] / "lo-profile"
     job = books["dir"] / "job.json"
     job.write_text(json.dumps({"profile": str(profile), "steps": _job(books)}), encoding="utf-8")
-    proc = subprocess.Popen([python, str(HELPER), str(job)], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, start_new_session=True)
     try:
-        out, err = proc.communicate(timeout=HELPER_TIMEOUT)
-    except subprocess.TimeoutExpired:
-        proc.terminate()  # the helper stops its soffice on SIGTERM
-        try:
-            proc.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            pass
-        try:
-            os.killpg(proc.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-        proc.communicate()
-        pytest.fail(f"the UNO helper timed out after {HELPER_TIMEOUT} s")
+        returncode, out, err = run_in_group([python, str(HELPER), str(job)], HELPER_TIMEOUT)
     finally:
         left = _processes_mentioning(str(profile))
         for pid in left:  # only processes started with our private profile
@@ -278,7 +264,7 @@ def lo(books):
                 os.kill(pid, signal.SIGKILL)
             except ProcessLookupError:
                 pass
-    assert proc.returncode == 0, err.decode(errors="replace")[-3000:]
+    assert returncode == 0, err[-3000:]
     assert not left, f"soffice processes left running with our profile: {left}"
     result = json.loads(out)
     results = result["results"]

@@ -16,10 +16,8 @@ import math
 import os
 import random
 import shutil
-import signal
 import string
 import struct
-import subprocess
 import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
@@ -29,6 +27,7 @@ import pytest
 import xlsxwriter
 from oletools.olevba import VBA_Parser, copytoken_help, decompress_stream
 
+from spreadsheets import run_in_group
 from xlbuild import vba
 from xlbuild.vba import build_vba_project, compress, decompress
 
@@ -408,27 +407,6 @@ def test_decompressor_rejects_garbage():
 # LibreOffice end to end
 # ---------------------------------------------------------------------------
 
-def _run(cmd, timeout, **kw):
-    """Run cmd in its own process group; on timeout kill that group."""
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            start_new_session=True, **kw)
-    try:
-        out, err = proc.communicate(timeout=timeout)
-    except subprocess.TimeoutExpired:
-        proc.terminate()  # the UNO helper stops its soffice on SIGTERM
-        try:
-            proc.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            pass
-        try:
-            os.killpg(proc.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-        proc.communicate()
-        pytest.fail(f"timed out after {timeout} s: {cmd[:3]}")
-    return proc.returncode, out.decode(errors="replace"), err.decode(errors="replace")
-
-
 def _uv(i):
     t = i * 0.04
     return t, 5 * math.exp(-0.1 * t) * math.cos(5.18 * t), \
@@ -470,7 +448,7 @@ def _need_soffice():
 def test_libreoffice_imports_project_and_binds_button(xlsm, tmp_path):
     soffice = _need_soffice()
     profile = tmp_path / "profile"
-    rc, out, err = _run(
+    rc, out, err = run_in_group(
         [soffice, "--headless", "--norestore", "--nolockcheck",
          f"-env:UserInstallation={profile.as_uri()}",
          "--convert-to", "ods", "--outdir", str(tmp_path), str(xlsm)],
@@ -501,7 +479,7 @@ def test_libreoffice_imports_project_and_binds_button(xlsm, tmp_path):
 def test_libreoffice_runs_macro(xlsm, tmp_path):
     _need_soffice()
     assert os.path.exists(SYSTEM_PYTHON), "the system Python with python3-uno is required"
-    rc, out, err = _run([SYSTEM_PYTHON, str(UNO_HELPER), str(xlsm), MACRO_URL,
+    rc, out, err = run_in_group([SYSTEM_PYTHON, str(UNO_HELPER), str(xlsm), MACRO_URL,
                          str(tmp_path / "profile")], timeout=300)
     assert rc == 0, err[-3000:]
     result = json.loads(out.strip().splitlines()[-1])
