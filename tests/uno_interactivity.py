@@ -36,29 +36,17 @@ profile DIR and is always stopped at the end, through UNO and then by killing th
 
 import json
 import os
-import signal
-import subprocess
 import sys
 import time
 import traceback
 
-import uno  # noqa: F401  (needed before the com.sun.star imports)
-from com.sun.star.awt import AdjustmentEvent
-from com.sun.star.beans import PropertyValue
-from com.sun.star.connection import NoConnectException
-
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from uno_office import load, office  # noqa: E402  (imports uno first)
+from com.sun.star.awt import AdjustmentEvent  # noqa: E402
 from uno_run_macro import button_events  # noqa: E402
 from uno_scrollbars import describe, scroll_bars  # noqa: E402
 
-DEADLINE_S = 240
 MACRO_URL = "vnd.sun.star.script:VBAProject.{}?language=Basic&location=document"
-
-
-def prop(name, value):
-    p = PropertyValue()
-    p.Name, p.Value = name, value
-    return p
 
 
 def cell_value(cell):
@@ -120,12 +108,7 @@ def controls(doc):
 def step(doc, desktop, s):
     op = s["op"]
     if op == "open":
-        props = [prop("Hidden", True), prop("ReadOnly", False)]
-        props.append(prop("MacroExecutionMode", 4 if s.get("macros") else 0))  # 4: always run
-        new = desktop.loadComponentFromURL(uno.systemPathToFileUrl(os.path.abspath(s["path"])),
-                                           "_blank", 0, tuple(props))
-        if new is None:
-            raise RuntimeError(f"LibreOffice could not load {s['path']}")
+        new = load(desktop, s["path"], macros=bool(s.get("macros")))
         return new, {"sheets": list(new.Sheets.ElementNames)}
     if doc is None:
         raise RuntimeError("no open document")
@@ -184,54 +167,10 @@ def step(doc, desktop, s):
 def main(job_path):
     with open(job_path, encoding="utf-8") as f:
         job = json.load(f)
-    pipe = "xlbuild_ix_%d" % os.getpid()
-    office = subprocess.Popen(
-        ["soffice", "--headless", "--invisible", "--norestore", "--nologo", "--nodefault",
-         "--nolockcheck", "-env:UserInstallation=" + uno.systemPathToFileUrl(job["profile"]),
-         f"--accept=pipe,name={pipe};urp;StarOffice.ComponentContext"],
-        stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-        process_group=0)
-    desktop = None
-
-    def stop():
-        try:
-            if desktop is not None:
-                desktop.terminate()
-        except Exception:  # the bridge drops as soffice exits
-            pass
-        try:
-            office.wait(timeout=15)
-        except subprocess.TimeoutExpired:
-            pass
-        try:
-            os.killpg(office.pid, signal.SIGKILL)  # the group soffice leads: all its processes
-        except (ProcessLookupError, PermissionError):
-            pass
-        office.wait()
-
-    def on_signal(signum, _frame):
-        stop()
-        sys.exit(128 + signum)
-
-    signal.signal(signal.SIGTERM, on_signal)
-    signal.signal(signal.SIGALRM, on_signal)
-    signal.alarm(DEADLINE_S)
-    output = {"results": {}, "soffice_pid": office.pid}
-    try:
-        local = uno.getComponentContext()
-        resolver = local.ServiceManager.createInstanceWithContext(
-            "com.sun.star.bridge.UnoUrlResolver", local)
-        t0 = time.monotonic()
-        while True:
-            try:
-                ctx = resolver.resolve(f"uno:pipe,name={pipe};urp;StarOffice.ComponentContext")
-                break
-            except NoConnectException:
-                if office.poll() is not None or time.monotonic() - t0 > 120:
-                    raise RuntimeError("soffice did not accept a connection")
-                time.sleep(0.25)
-        output["start_s"] = round(time.monotonic() - t0, 2)
-        desktop = ctx.ServiceManager.createInstanceWithContext("com.sun.star.frame.Desktop", ctx)
+    t0 = time.monotonic()
+    output = {"results": {}}
+    with office(job["profile"]) as (desktop, started):
+        output["start_s"] = started
         doc = None
         for s in job["steps"]:
             try:
@@ -241,9 +180,6 @@ def main(job_path):
             output["results"][s["tag"]] = result
         if doc is not None:
             doc.close(True)
-    finally:
-        signal.alarm(0)
-        stop()
     output["total_s"] = round(time.monotonic() - t0, 2)
     json.dump(output, sys.stdout)
 

@@ -16,24 +16,10 @@ stopped at the end: through UNO, then by killing its process group.
 from __future__ import annotations
 
 import json
-import os
-import signal
-import subprocess
 import sys
 import time
 
-import uno  # noqa: F401  (python3-uno)
-from com.sun.star.beans import PropertyValue
-from com.sun.star.connection import NoConnectException
-
-DEADLINE_S = 240
-
-
-def prop(name, value):
-    p = PropertyValue()
-    p.Name = name
-    p.Value = value
-    return p
+from uno_office import load, office
 
 
 def data(sheet, ref):
@@ -61,65 +47,10 @@ def button_events(doc):
 
 
 def main(path, macro_url, profile):
-    pipe = "xlbuild_uno_%d" % os.getpid()
-    cmd = [
-        "soffice", "--headless", "--invisible", "--norestore", "--nologo",
-        "--nodefault", "--nolockcheck",
-        "-env:UserInstallation=" + uno.systemPathToFileUrl(os.path.abspath(profile)),
-        "--accept=pipe,name=%s;urp;StarOffice.ComponentContext" % pipe,
-    ]
-    office = subprocess.Popen(cmd, stdin=subprocess.DEVNULL,
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                              process_group=0)
-    desktop = None
-
-    def stop(*_):
-        try:
-            if desktop is not None:
-                desktop.terminate()
-        except Exception:
-            pass
-        try:
-            office.wait(timeout=15)
-        except subprocess.TimeoutExpired:
-            pass
-        try:
-            os.killpg(office.pid, signal.SIGKILL)  # the group soffice leads
-        except (ProcessLookupError, PermissionError):
-            pass
-        office.wait()
-
-    def on_signal(signum, _frame):
-        stop()
-        sys.exit(128 + signum)
-
-    signal.signal(signal.SIGTERM, on_signal)
-    signal.signal(signal.SIGALRM, on_signal)
-    signal.alarm(DEADLINE_S)
     result = {}
-    try:
-        local = uno.getComponentContext()
-        resolver = local.ServiceManager.createInstanceWithContext(
-            "com.sun.star.bridge.UnoUrlResolver", local)
-        t0 = time.monotonic()
-        while True:
-            try:
-                ctx = resolver.resolve(
-                    "uno:pipe,name=%s;urp;StarOffice.ComponentContext" % pipe)
-                break
-            except NoConnectException:
-                if office.poll() is not None or time.monotonic() - t0 > 120:
-                    raise RuntimeError("soffice did not accept a connection")
-                time.sleep(0.5)
-        result["start_s"] = round(time.monotonic() - t0, 2)
-        desktop = ctx.ServiceManager.createInstanceWithContext(
-            "com.sun.star.frame.Desktop", ctx)
-        doc = desktop.loadComponentFromURL(
-            uno.systemPathToFileUrl(os.path.abspath(path)), "_blank", 0,
-            (prop("Hidden", True), prop("MacroExecutionMode", 4),
-             prop("ReadOnly", False)))
-        if doc is None:
-            raise RuntimeError("LibreOffice could not load the workbook")
+    with office(profile) as (desktop, started):
+        result["start_s"] = started
+        doc = load(desktop, path, macros=True)
         result["sheets"] = list(doc.Sheets.ElementNames)
         result["buttons"] = button_events(doc)
         libraries = doc.BasicLibraries
@@ -145,9 +76,6 @@ def main(path, macro_url, profile):
         result["TimeState!A13:C513"] = data(state, "A13:C513")
         result["TimeState!E13:G513"] = data(state, "E13:G513")
         doc.close(True)
-    finally:
-        signal.alarm(0)
-        stop()
     print(json.dumps(result))
 
 

@@ -13,32 +13,13 @@ model's cell binding (``OCellValueBinding``) then writes the linked cell at once
 
 import argparse
 import json
-import os
 import shutil
-import subprocess
 import sys
 import tempfile
-import time
-import uno  # noqa: F401  (needed before the com.sun.star imports)
-from com.sun.star.beans import PropertyValue
-from com.sun.star.connection import NoConnectException
+
+from uno_office import load, office
 
 SCROLL_BAR = "com.sun.star.form.component.ScrollBar"
-
-
-def connect(pipe, proc, timeout=60):
-    """The remote component context of the soffice listening on ``pipe``."""
-    local = uno.getComponentContext()
-    resolver = local.ServiceManager.createInstanceWithContext(
-        "com.sun.star.bridge.UnoUrlResolver", local)
-    deadline = time.monotonic() + timeout
-    while True:
-        try:
-            return resolver.resolve(f"uno:pipe,name={pipe};urp;StarOffice.ComponentContext")
-        except NoConnectException:
-            if proc.poll() is not None or time.monotonic() > deadline:
-                raise
-            time.sleep(0.25)
 
 
 def scroll_bars(doc):
@@ -87,43 +68,23 @@ def main():
     args = ap.parse_args()
 
     profile = tempfile.mkdtemp(prefix="xlbuild-uno-")
-    pipe = f"xlbuild_uno_{os.getpid()}"
-    proc = subprocess.Popen(
-        ["soffice", f"-env:UserInstallation=file://{profile}", "--headless", "--invisible",
-         "--norestore", "--nologo", "--nodefault",
-         f"--accept=pipe,name={pipe};urp;StarOffice.ComponentContext"],
-        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    desktop = doc = None
     try:
-        ctx = connect(pipe, proc)
-        desktop = ctx.ServiceManager.createInstanceWithContext("com.sun.star.frame.Desktop", ctx)
-        hidden = PropertyValue(Name="Hidden", Value=True)
-        doc = desktop.loadComponentFromURL(
-            uno.systemPathToFileUrl(os.path.abspath(args.book)), "_blank", 0, (hidden,))
-        result = {"controls": [describe(doc, s, m) for s, m in scroll_bars(doc)],
-                  "before": read_cells(doc, args.cell)}
-        for item in args.set:
-            target, value = item.rsplit("=", 1)
-            sheet_name, name = target.split("/", 1)
-            model = next(m for s, m in scroll_bars(doc) if s.Name == sheet_name and m.Name == name)
-            model.ScrollValue = int(value)  # the binding writes the linked cell
-        result["after_set"] = read_cells(doc, args.cell)
-        doc.calculateAll()
-        result["after_recalc"] = read_cells(doc, args.cell)
+        with office(profile) as (desktop, _):
+            doc = load(desktop, args.book)
+            result = {"controls": [describe(doc, s, m) for s, m in scroll_bars(doc)],
+                      "before": read_cells(doc, args.cell)}
+            for item in args.set:
+                target, value = item.rsplit("=", 1)
+                sheet_name, name = target.split("/", 1)
+                model = next(m for s, m in scroll_bars(doc)
+                             if s.Name == sheet_name and m.Name == name)
+                model.ScrollValue = int(value)  # the binding writes the linked cell
+            result["after_set"] = read_cells(doc, args.cell)
+            doc.calculateAll()
+            result["after_recalc"] = read_cells(doc, args.cell)
+            doc.close(True)
         json.dump(result, sys.stdout, indent=1)
     finally:
-        if doc is not None:
-            doc.close(True)
-        if desktop is not None:
-            try:
-                desktop.terminate()
-            except Exception:  # the bridge drops as soffice exits
-                pass
-        try:
-            proc.wait(30)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
         shutil.rmtree(profile, ignore_errors=True)
 
 
