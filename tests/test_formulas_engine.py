@@ -14,21 +14,11 @@ import numpy as np
 import pytest
 
 from cases import CASES
-from workbooks import build, cached, formulas_of, recalculate
+from workbooks import build, cached, column_scales, formulas_of, recalculate
 from xlbuild import model
 from xlbuild.layout import MASS_SPRING as L
 
 ANIMATION_COLUMNS = {L.tables["table"].columns[n] for n in ("anim_u", "anim_state_u", "anim_state_v")}
-
-
-def _scales(values: dict[str, object]) -> dict[str, float]:
-    """Largest magnitude of the numbers in each column: the scale errors are measured against."""
-    scale: dict[str, float] = {}
-    for cell, v in values.items():
-        if isinstance(v, (int, float)) and not isinstance(v, bool):
-            col = cell.rstrip("0123456789")
-            scale[col] = max(scale.get(col, 0.0), abs(float(v)))
-    return scale
 
 
 @pytest.mark.parametrize("case", list(CASES))
@@ -43,7 +33,7 @@ def test_recalculated_equals_cached_and_model(engine, tmp_path, case):
     stored = cached(path)[L.name]
     inputs = {L.cells[n]: p[n] for n in ("m", "c", "k", "u0", "v0", "dt")}
     got = recalculate(engine, inputs)[L.name.upper()]
-    scale = _scales(stored)
+    scale = column_scales(stored)
     checked = 0
     for cell, text in formulas_of(path)[L.name].items():
         value, want = got[cell], stored[cell]

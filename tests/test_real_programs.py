@@ -13,37 +13,20 @@ from cases import CASES
 from opc_check import check_package
 from spreadsheets import (RENDER_DIR, CellError, count_colour_pixels, gnumeric_values, is_blank,
                           libreoffice_values, render_png, require_programs)
-from workbooks import build, cached, formulas_of
+from workbooks import build, cached, column_scales, formulas_of
 from xlbuild import model
 from xlbuild.charts import BLUE, ORANGE
 from xlbuild.layout import MASS_SPRING as L
+from xlbuild.sheets import col_name
 
 REGIME_CASES = ["figure2", "undamped c=0", "critical exact m=1 c=2 k=1", "over c=3*sqrt(mk)",
                 "strongly over m=0.1 c=10 k=1", "just over critical"]
 
 
-def _col(index: int) -> str:
-    name = ""
-    index += 1
-    while index:
-        index, r = divmod(index - 1, 26)
-        name = chr(65 + r) + name
-    return name
-
-
 def as_cells(rows) -> dict[str, object]:
     """Rows from the harness -> {'C13': value} for the non-empty cells."""
-    return {f"{_col(c)}{r + 1}": v for r, row in enumerate(rows) for c, v in enumerate(row)
+    return {f"{col_name(c)}{r + 1}": v for r, row in enumerate(rows) for c, v in enumerate(row)
             if v is not None}
-
-
-def _scale(stored: dict[str, object]) -> dict[str, float]:
-    scale: dict[str, float] = {}
-    for ref, v in stored.items():
-        if isinstance(v, (int, float)) and not isinstance(v, bool):
-            col = ref.rstrip("0123456789")
-            scale[col] = max(scale.get(col, 0.0), abs(float(v)))
-    return scale
 
 
 def _may_be_na(formula: str) -> bool:
@@ -63,7 +46,7 @@ def _compare(program_values, stored, formulas, label):
     for sheet, cells in formulas.items():
         got = as_cells(program_values[sheet])
         want_sheet = stored[sheet]
-        scale = _scale(want_sheet)
+        scale = column_scales(want_sheet)
         for ref, formula in cells.items():
             value, want = got.get(ref), want_sheet.get(ref)
             col = ref.rstrip("0123456789")

@@ -1,7 +1,6 @@
 """Reading a built workbook back: cached values and formulas by sheet and cell (via openpyxl)."""
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import openpyxl
@@ -33,12 +32,14 @@ def formulas_of(path: Path) -> dict[str, dict[str, str]]:
     return out
 
 
-def column(values: dict[str, object], col: str, first: int, last: int) -> list:
-    return [values.get(f"{col}{r}") for r in range(first, last + 1)]
-
-
-def close(a: float, b: float, scale: float, rel: float) -> bool:
-    return math.isfinite(a) and math.isfinite(b) and abs(a - b) <= rel * max(scale, 1e-300)
+def column_scales(values: dict[str, object]) -> dict[str, float]:
+    """Largest magnitude of the numbers in each column: the scale errors are measured against."""
+    scale: dict[str, float] = {}
+    for ref, v in values.items():
+        if isinstance(v, (int, float)) and not isinstance(v, bool):
+            col = ref.rstrip("0123456789")
+            scale[col] = max(scale.get(col, 0.0), abs(float(v)))
+    return scale
 
 
 def recalculate(engine, inputs: dict[str, float]) -> dict[str, dict[str, object]]:
