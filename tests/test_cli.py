@@ -118,3 +118,18 @@ def test_over_damped_summary(tmp_path, capsys):
     assert main(["--c", str(3 * (5.1 * 250) ** 0.5), "-o", str(tmp_path / "o.xlsx")]) == 0
     out = capsys.readouterr().out
     assert "over-damped" in out and "ω = 0 rad/s" in out
+
+
+def test_macros_variant_is_reproducible_and_only_with_xlsm(tmp_path):
+    """-o *.xlsm (or --macros) writes the macro-enabled variant; same inputs, same bytes; the
+    .xlsx never holds a VBA project."""
+    import zipfile
+
+    a, b, plain = tmp_path / "a.xlsm", tmp_path / "b.xlsm", tmp_path / "p.xlsx"
+    assert main(["-o", str(a)]) == 0 and main(["--macros", "-o", str(b)]) == 0
+    assert a.read_bytes() == b.read_bytes()
+    assert "xl/vbaProject.bin" in zipfile.ZipFile(a).namelist()
+    assert main(["-o", str(plain)]) == 0
+    assert not any("vba" in n.lower() for n in zipfile.ZipFile(plain).namelist())
+    r = run(tmp_path, "--macros")
+    assert r.returncode == 0 and (tmp_path / "mass_spring.xlsm").exists(), r.stderr
