@@ -9,15 +9,14 @@ import datetime as _dt
 import io
 import os
 import tempfile
+from dataclasses import replace
 from pathlib import Path
 
 import xlsxwriter
 
-from .params import Params
-from dataclasses import replace
-
 from . import charts, controls, sliders, vba
-from .params import TEMPLATES
+from .layout import MASS_SPRING, SHEETS
+from .params import TEMPLATES, Params
 from .sheets import Sheet, mass_spring, rc, time_state
 
 # Fixed so that two builds with the same inputs are byte-identical.
@@ -79,10 +78,11 @@ def animation_macro(sheets: list[Sheet]) -> str:
     """templates/vba/Animation.bas with the workbook's own formulas filled in (ResetAnimation
     puts them back after Animate has overwritten them with values)."""
     ms, ts = sheets[0], sheets[1]
+    ms_tab, ts_tab = MASS_SPRING.tables["table"], SHEETS["time_state"].tables["table"]
     formulas = {
-        "time": ms.content("C9"), "flag": ms.content("F9"), "anim_u": ms.content("F13"),
-        "anim_state_u": ms.content("H13"), "anim_state_v": ms.content("I13"),
-        "state_x": ts.content("E13"), "state_y": ts.content("F13"), "state_z": ts.content("G13"),
+        "time": ms.content(MASS_SPRING.cells["time"]), "flag": ms.content(MASS_SPRING.cells["flag"]),
+        **{n: ms.content(ms_tab.cell(n, 0)) for n in ("anim_u", "anim_state_u", "anim_state_v")},
+        **{f"state_{a}": ts.content(ts_tab.cell(f"anim_{a}", 0)) for a in "xyz"},
     }
     missing = [k for k, v in formulas.items() if not isinstance(v, str)]
     if missing:
