@@ -79,7 +79,7 @@ def test_axes_are_fixed_and_hold_the_whole_motion(tmp_path, case):
     u, v = model.motion(p["m"], p["c"], p["k"], p["u0"], p["v0"], t)
     (tx, uy) = ch["Time–displacement"]["axes"]
     (su, sv) = ch["State curve (u, v)"]["axes"]
-    assert tx == {"min": 0, "max": pytest.approx(t[-1])} or tx["max"] >= t[-1]
+    assert tx["min"] == 0 and tx["max"] >= t[-1], "t runs from 0 past the last time"
     for ax, data in ((uy, u), (su, u), (sv, v)):
         assert ax["min"] == -ax["max"], "symmetric about 0"
         peak = np.max(np.abs(data))

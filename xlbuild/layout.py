@@ -46,11 +46,9 @@ class Table:
         """The cell of column `name` in the table's i-th row (i = 0 is the first row)."""
         return f"{self.columns[name]}{self.first_row + i}"
 
-    def span(self, name: str, absolute_rows: bool = False) -> str:
-        """The whole column, e.g. 'B13:B513' (or '$B$13:$B$513')."""
+    def span(self, name: str) -> str:
+        """The whole column, e.g. 'B13:B513'."""
         col = self.columns[name]
-        if absolute_rows:
-            return f"${col}${self.first_row}:${col}${self.last_row}"
         return f"{col}{self.first_row}:{col}{self.last_row}"
 
 

@@ -62,6 +62,12 @@ def roots(m: float, c: float, k: float) -> tuple[float, float]:
     return -k / m / (a + b), -(a + b)
 
 
+def energy_bounds(m: float, k: float, u0: float, v0: float) -> tuple[float, float]:
+    """|u(t)| ≤ √(u0² + m·v0²/k) and |v(t)| ≤ √(v0² + k·u0²/m) in every regime: the energy
+    ½mv² + ½ku² never grows, so neither term exceeds its value at t = 0."""
+    return np.sqrt(u0**2 + m * v0**2 / k), np.sqrt(v0**2 + k * u0**2 / m)
+
+
 def times(dt: float, rows: int = ROWS) -> np.ndarray:
     """t = 0, Δt, 2Δt, … accumulated row by row, as the sheet fills B14 = B13 + Δt down."""
     return np.concatenate(([0.0], np.cumsum(np.full(rows - 1, dt))))

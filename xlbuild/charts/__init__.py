@@ -9,6 +9,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .. import model
+
 BLUE = "#1F5FBF"  # static curves (flag F9 = 0)
 ORANGE = "#F28E1C"  # animated trace (flag F9 = 1)
 GREY = "#7F7F7F"
@@ -29,8 +31,7 @@ class Axes:
 
     def resolve(self, p, t_end: float) -> "Axes":
         """Fill the automatic bounds from parameters `p` and the last time `t_end`."""
-        u_bound = math.sqrt(p.u0**2 + p.m * p.v0**2 / p.k)
-        v_bound = math.sqrt(p.v0**2 + p.k * p.u0**2 / p.m)
+        u_bound, v_bound = model.energy_bounds(p.m, p.k, p.u0, p.v0)
         return Axes(
             self.t_max or nice_bound(t_end),
             self.u_max or symmetric_bound(1.1 * u_bound),

@@ -30,7 +30,7 @@ import numpy as np
 from ..charts import nice_bound
 from ..layout import MASS_SPRING as MS
 from ..layout import SHEETS, absolute, split_cell
-from .. import sliders
+from .. import model, sliders
 from ..params import Params
 from . import Cell, Sheet, col_index, col_name
 
@@ -113,9 +113,9 @@ def mmult(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def bounds(p: Params) -> tuple[float, float]:
-    """u_max = √(u0² + m·v0²/k) and v_max = √(v0² + k·u0²/m): the energy ½ku² + ½mv² never
-    grows, so |u(t)| ≤ u_max and |v(t)| ≤ v_max."""
-    return (math.sqrt(p.u0**2 + p.m * p.v0**2 / p.k), math.sqrt(p.v0**2 + p.k * p.u0**2 / p.m))
+    """u_max and v_max, the energy bounds of |u(t)| and |v(t)| (model.energy_bounds)."""
+    u_max, v_max = model.energy_bounds(p.m, p.k, p.u0, p.v0)
+    return float(u_max), float(v_max)
 
 
 def nice(x: float) -> float:
@@ -144,7 +144,7 @@ def time_scale(p: Params, t_end: float) -> float:
 
 def axis_lengths(p: Params, t_end: float) -> tuple[float, float, float]:
     """How long the drawn t, u and v axes are: the last time, then u_max and v_max with a 10 %
-    margin rounded up (sheet 1's axis bounds)."""
+    margin, rounded up to a round number (charts.nice_bound)."""
     u_max, v_max = bounds(p)
     return t_end, nice_bound(1.1 * u_max), nice_bound(1.1 * v_max)
 
