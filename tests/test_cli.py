@@ -1,6 +1,7 @@
 """The command line: defaults, messages, exit codes, atomic and reproducible output."""
 from __future__ import annotations
 
+import errno
 import os
 import subprocess
 import sys
@@ -8,13 +9,30 @@ import sys
 import pytest
 
 from workbooks import cached
-from xlbuild.cli import main
+from xlbuild.cli import _axis, main
 from xlbuild.layout import MASS_SPRING as L
+from xlbuild.params import ParameterError, Params, check
 
 
 def run(tmp_path, *args):
     return subprocess.run([sys.executable, "-m", "xlbuild", *args], cwd=tmp_path,
                           capture_output=True, text=True, timeout=60)
+
+
+def refused(tmp_path, *args, names):
+    """Run xlbuild and check the refusal: exit 2, no stdout, one stderr line starting
+    'xlbuild: error: ' and naming `names`, an existing workbook and the folder untouched."""
+    existing = tmp_path / "mass_spring.xlsx"
+    existing.write_bytes(b"the teacher's earlier file")
+    before = sorted(f.name for f in tmp_path.iterdir())
+    r = run(tmp_path, *args)
+    assert r.returncode == 2, r.stderr
+    assert r.stdout == ""
+    lines = r.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("xlbuild: error: ") and names in lines[0], r.stderr
+    assert existing.read_bytes() == b"the teacher's earlier file"
+    assert sorted(f.name for f in tmp_path.iterdir()) == before, "no temporary file left"
+    return lines[0]
 
 
 def test_default_build_is_figure2(tmp_path):
@@ -41,6 +59,7 @@ BAD = [
     (["--m", "nan"], "--m (mass)"),
     (["--k", "inf"], "--k (stiffness)"),
     (["--c", "-inf"], "--c (damping coefficient)"),
+    (["--u0", "-inf"], "--u0 (initial displacement)"),
     (["--c", "-0.1"], "--c (damping coefficient)"),
     (["--c", "1001"], "--c (damping coefficient)"),
     (["--k", "0"], "--k (stiffness)"),
@@ -58,17 +77,182 @@ BAD = [
 
 @pytest.mark.parametrize("args,names", BAD, ids=[" ".join(a) for a, _ in BAD])
 def test_bad_input_one_line_exit_2_no_file(tmp_path, args, names):
-    existing = tmp_path / "mass_spring.xlsx"
-    existing.write_bytes(b"the teacher's earlier file")
-    r = run(tmp_path, *args)
-    assert r.returncode == 2
-    assert r.stdout == ""
-    lines = r.stderr.splitlines()
-    assert len(lines) == 1 and lines[0].startswith("xlbuild: error: ") and names in lines[0], r.stderr
+    line = refused(tmp_path, *args, names=names)
     if "(" in names:  # a range error names the allowed range
-        assert " to " in lines[0] and "got" in lines[0]
-    assert existing.read_bytes() == b"the teacher's earlier file"
-    assert sorted(f.name for f in tmp_path.iterdir()) == ["mass_spring.xlsx"]
+        assert " to " in line and "got" in line
+
+
+def _folder(tmp_path):
+    (tmp_path / "d.xlsx").mkdir()
+    return "d.xlsx"
+
+
+def _loop(tmp_path):
+    (tmp_path / "loop.xlsx").symlink_to("loop.xlsx")
+    return "loop.xlsx"
+
+
+UNWRITABLE = {  # id: make the case in tmp_path, return the -o value
+    "a folder": _folder,
+    "name over 255 bytes": lambda tmp_path: "a" * 300 + ".xlsx",
+    "in /proc": lambda tmp_path: "/proc/x.xlsx",
+    "empty": lambda tmp_path: "",
+    "symlink loop": _loop,
+}
+
+
+@pytest.mark.parametrize("case", UNWRITABLE)
+def test_unwritable_output_is_refused(tmp_path, case):
+    """Refused in one line, not a traceback, and not written elsewhere ('' used to write
+    mass_spring.xlsx)."""
+    out = UNWRITABLE[case](tmp_path)
+    line = refused(tmp_path, "-o", out, names="-o/--output")
+    assert repr(out[:37] + "..." if len(out) > 40 else out) in line
+    if case == "a folder":
+        assert list((tmp_path / "d.xlsx").iterdir()) == []
+    if case == "symlink loop":
+        assert (tmp_path / "loop.xlsx").is_symlink()
+
+
+def test_read_only_folder_is_refused(tmp_path):
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    (ro / "x.xlsx").write_bytes(b"old")
+    ro.chmod(0o555)
+    try:
+        if os.access(ro, os.W_OK):  # root ignores the mode bits; sysfs refuses even root
+            if not os.path.isdir("/sys"):
+                pytest.skip("running as root and no /sys: no folder that root cannot write")
+            refused(tmp_path, "-o", "/sys/x.xlsx", names="-o/--output")
+            assert not os.path.exists("/sys/x.xlsx")
+        else:
+            refused(tmp_path, "-o", "ro/x.xlsx", names="-o/--output")
+        assert (ro / "x.xlsx").read_bytes() == b"old" and os.listdir(ro) == ["x.xlsx"]
+    finally:
+        ro.chmod(0o755)
+
+
+def test_symlink_stays_a_link_and_its_target_gets_the_workbook(tmp_path):
+    (tmp_path / "lessons").mkdir()
+    (tmp_path / "lessons" / "week1.xlsx").write_bytes(b"old")
+    (tmp_path / "current.xlsx").symlink_to("lessons/week1.xlsx")
+    r = run(tmp_path, "-o", "current.xlsx")
+    assert r.returncode == 0, r.stderr
+    assert os.readlink(tmp_path / "current.xlsx") == "lessons/week1.xlsx"
+    assert (tmp_path / "lessons" / "week1.xlsx").read_bytes()[:2] == b"PK"
+    assert os.listdir(tmp_path / "lessons") == ["week1.xlsx"], "no temporary file left"
+    assert sorted(os.listdir(tmp_path)) == ["current.xlsx", "lessons"]
+
+
+def test_dangling_symlink_writes_the_file_it_points_to(tmp_path):
+    (tmp_path / "lessons").mkdir()
+    (tmp_path / "next.xlsx").symlink_to("lessons/week2.xlsx")
+    r = run(tmp_path, "-o", "next.xlsx")
+    assert r.returncode == 0, r.stderr
+    assert os.readlink(tmp_path / "next.xlsx") == "lessons/week2.xlsx"
+    assert (tmp_path / "lessons" / "week2.xlsx").read_bytes()[:2] == b"PK"
+    assert os.listdir(tmp_path / "lessons") == ["week2.xlsx"], "no temporary file left"
+
+
+def test_write_error_is_one_line_and_leaves_no_temp(tmp_path, monkeypatch, capsys):
+    """An OSError while writing (here the rename, as on a full disk) is one line and exit 2;
+    the old file survives and the temporary file is removed."""
+    from xlbuild import output
+
+    target = tmp_path / "lesson.xlsx"
+    target.write_bytes(b"old")
+
+    def full(src, dst):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(output.os, "replace", full)
+    assert main(["-o", str(target)]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and len(err.splitlines()) == 1, err
+    assert err.startswith("xlbuild: error: -o/--output: cannot write '")
+    assert err.endswith(f": {os.strerror(errno.ENOSPC)}\n")
+    assert target.read_bytes() == b"old"
+    assert [f.name for f in tmp_path.iterdir()] == ["lesson.xlsx"]
+
+
+NOT_PLAIN = ["５", "٣", "1_0", "0x10", " 5", "5 ", "1e", "", "infinity", "5\n"]
+
+
+@pytest.mark.parametrize("option,names", [("--m", "--m (mass)"), ("--t-axis", "--t-axis")],
+                         ids=["--m", "--t-axis"])
+@pytest.mark.parametrize("value", NOT_PLAIN, ids=[repr(v) for v in NOT_PLAIN])
+def test_numbers_only_in_plain_ascii_form(tmp_path, option, names, value):
+    """float() takes '５', '٣', '1_0' and ' 5 '; the CLI takes plain ASCII decimals only."""
+    line = refused(tmp_path, option, value, names=names)
+    assert line.endswith(f"; got {value!r}")
+
+
+def test_plain_numbers_accepted_and_the_library_refuses_the_same():
+    for text in ["5", "-.5", "+2", "1e-3", "1E3", "2.", ".5"]:
+        assert check("v0", text) == float(text)
+        assert _axis("t", text.lstrip("+-")) == float(text.lstrip("+-"))
+    assert Params(m=5).m == 5.0 and Params(m="2.5").m == 2.5
+    for bad in ["５", "1_0", " 5", True]:
+        with pytest.raises(ParameterError, match=r"^--m \(mass\) must be a number from"):
+            Params(m=bad)
+
+
+@pytest.mark.parametrize("args", [["--tim", "1"], ["--ou", "x.xlsx"]], ids=["--tim", "--ou"])
+def test_no_abbreviations(tmp_path, args):
+    refused(tmp_path, *args, names=args[0])
+
+
+TWICE = [["--m", "abc", "--m", "2"], ["--m", "2", "--m", "3"], ["--macros", "--macros"],
+         ["-o", "a.xlsx", "--output", "b.xlsx"], ["--t-axis", "1", "--t-axis=2"]]
+
+
+@pytest.mark.parametrize("args", TWICE, ids=[" ".join(a) for a in TWICE])
+def test_repeated_option_is_refused(tmp_path, args):
+    assert "given twice" in refused(tmp_path, *args, names=args[0])
+
+
+LACKING = [["--m", "-o", "x.xlsx"], ["--m", "--c", "1"], ["-o", "--macros"],
+           ["--u0", "--output=x.xlsx"]]
+
+
+@pytest.mark.parametrize("args", LACKING, ids=[" ".join(a) for a in LACKING])
+def test_option_followed_by_an_option_lacks_its_value(tmp_path, args):
+    """'--m -o x.xlsx': --m has no value (argparse used to be handed '--m=-o')."""
+    line = refused(tmp_path, *args, names=f"argument {args[0]}")
+    assert "expected one argument" in line
+
+
+LONG = "1" * 100_000
+TOO_LONG = {
+    "--m": (["--m", LONG], "--m (mass)"),
+    "--t-axis": (["--t-axis", LONG], "--t-axis"),
+    "-o": (["-o", "a" * 100_000 + ".xlsx"], "-o/--output"),
+    "unrecognized": (["--bogus", LONG], "--bogus"),
+    "--macros=": (["--macros=" + LONG], "--macros"),
+}
+
+
+@pytest.mark.parametrize("case", TOO_LONG)
+def test_long_values_are_cut_to_40_characters(tmp_path, case):
+    args, names = TOO_LONG[case]
+    line = refused(tmp_path, *args, names=names)
+    assert len(line) < 200 and "..." in line
+
+
+NEWLINES = {
+    "--m range": (["--m", "\n5000"], "--m (mass)"),
+    "--m not a number": (["--m", "1\n2"], "--m (mass)"),
+    "--t-axis": (["--t-axis", "\n2e6"], "--t-axis"),
+    "-o": (["-o", "no\nsuch/x.xlsx"], "-o/--output"),
+    "unrecognized": (["--bo\ngus"], "--bo"),
+    "line separator": (["--bo\u2028gus"], "--bo"),
+}
+
+
+@pytest.mark.parametrize("case", NEWLINES)
+def test_newline_in_a_value_stays_on_one_line(tmp_path, case):
+    args, names = NEWLINES[case]
+    refused(tmp_path, *args, names=names)
 
 
 def test_failed_write_leaves_existing_file_and_no_temp(tmp_path, monkeypatch):

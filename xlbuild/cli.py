@@ -3,10 +3,9 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
-from . import __version__
-from .params import SPECS, ParameterError, Params, check
+from . import __version__, output
+from .params import SPECS, ParameterError, Params, check, cut, number, shown
 
 EXIT_USAGE = 2
 
@@ -22,23 +21,35 @@ def _axis(name: str, value: str | None) -> float | None:
         return None
     unit = dict((n, u) for n, _, u in AXES)[name]
     want = f"--{name}-axis must be a number greater than 0 and at most {AXIS_LIMIT:.0f} {unit}"
-    try:
-        x = float(value)
-    except ValueError:
-        raise ParameterError(f"{want}; got {value!r}") from None
-    if not 0 < x <= AXIS_LIMIT:  # also refuses NaN
-        raise ParameterError(f"{want}; got {value}")
+    x = number(value)
+    if x is None or not 0 < x <= AXIS_LIMIT:  # also refuses NaN
+        raise ParameterError(f"{want}; got {shown(value)}")
     return x
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # one line, not argparse's usage + message
+    def error(self, message: str) -> None:
+        """One line, not argparse's usage and message: control characters escaped, and every
+        word it echoes (an unrecognized argument, say) cut to 40 characters."""
+        message = "".join(c if c.isprintable() else repr(c)[1:-1] for c in message)
+        message = " ".join(cut(word) for word in message.split(" "))
         self.exit(EXIT_USAGE, f"xlbuild: error: {message}\n")
+
+
+class _Once(argparse.Action):
+    """Store an option's value (a flag's const), refusing the option a second time: argparse
+    would keep the last of '--m 2 --m 3', silently dropping what may be the intended one."""
+
+    def __call__(self, parser, namespace, values, option_string=None) -> None:
+        if getattr(namespace, self.dest) is not self.default:
+            raise argparse.ArgumentError(self, "given twice")
+        setattr(namespace, self.dest, self.const if self.nargs == 0 else values)
 
 
 def parser() -> argparse.ArgumentParser:
     p = _Parser(
         prog="xlbuild",
+        allow_abbrev=False,  # '--tim 1' is a typo, not --time-scale
         description="Write the mass-spring teaching workbook of the paper "
         "'Using a Spreadsheet to Study the Oscillatory Movement of a Mass-Spring System'.",
         epilog="Defaults are the paper's figure 2. Example: xlbuild --m 1.9 --c 0.4 --k 51 --u0 5",
@@ -46,30 +57,34 @@ def parser() -> argparse.ArgumentParser:
     for name, spec in SPECS.items():
         p.add_argument(
             f"--{name.replace('_', '-')}",
+            action=_Once,
             metavar=name.upper(),
             default=None,
             help=f"{spec.label} in {spec.unit}, {spec.describe_range()} (default {spec.default:g})",
         )
     for name, what, unit in AXES:
-        p.add_argument(f"--{name}-axis", metavar="MAX", default=None,
+        p.add_argument(f"--{name}-axis", action=_Once, metavar="MAX", default=None,
                        help=f"fix the charts' {what} axis at {AXIS_HELP[name]} MAX {unit} "
                        "(default: from the parameters, see README)")
-    p.add_argument("-o", "--output", metavar="PATH", default=None,
+    p.add_argument("-o", "--output", action=_Once, metavar="PATH", default=None,
                    help="where to write the workbook: .xlsx (no macros), or .xlsm for the "
                    "Animation button and its macro (default mass_spring.xlsx)")
-    p.add_argument("--macros", action="store_true",
+    p.add_argument("--macros", action=_Once, nargs=0, const=True, default=False,
                    help="write the .xlsm variant with the Animation button "
                    "(default output mass_spring.xlsm)")
     p.add_argument("--version", action="version", version=f"xlbuild {__version__}")
     return p
 
 
-def _join_values(argv: list[str]) -> list[str]:
-    """'--u0 -1e-3' -> '--u0=-1e-3': argparse would take '-1e-3' or '-inf' for an option."""
-    valued = {f"--{n.replace('_', '-')}" for n in SPECS} | {f"--{n}-axis" for n, _, _ in AXES} | {"-o", "--output"}
+def _join_values(p: argparse.ArgumentParser, argv: list[str]) -> list[str]:
+    """'--u0 -1e-3' -> '--u0=-1e-3': argparse would take '-1e-3' or '-inf' for an option. A
+    real option stays apart ('--m -o x.xlsx'), so argparse says that --m lacks its value."""
+    options = p._option_string_actions  # every option string: '-o', '--output', '--help', ...
+    valued = {s for s, action in options.items() if action.nargs is None}
     out, i = [], 0
     while i < len(argv):
-        if argv[i] in valued and i + 1 < len(argv) and argv[i + 1].startswith("-"):
+        after = argv[i + 1] if i + 1 < len(argv) else ""
+        if argv[i] in valued and after.startswith("-") and after.split("=")[0] not in options:
             out.append(f"{argv[i]}={argv[i + 1]}")
             i += 2
         else:
@@ -78,30 +93,44 @@ def _join_values(argv: list[str]) -> list[str]:
     return out
 
 
+def _fail(message: str) -> int:
+    print(f"xlbuild: error: {message}", file=sys.stderr)
+    return EXIT_USAGE
+
+
 def main(argv: list[str] | None = None) -> int:
-    args = parser().parse_args(_join_values(sys.argv[1:] if argv is None else argv))
+    p = parser()
+    args = p.parse_args(_join_values(p, sys.argv[1:] if argv is None else argv))
+    default = "mass_spring.xlsm" if args.macros else "mass_spring.xlsx"
     try:
         values = {n: check(n, getattr(args, n)) for n in SPECS if getattr(args, n) is not None}
         params = Params(**values)
         bounds = {f"{n}_max": _axis(n, getattr(args, f"{n}_axis")) for n, _, _ in AXES}
+        out = output.check(default if args.output is None else args.output, args.macros)
     except ParameterError as e:
-        print(f"xlbuild: error: {e}", file=sys.stderr)
-        return EXIT_USAGE
-    out = Path(args.output or ("mass_spring.xlsm" if args.macros else "mass_spring.xlsx"))
-    suffix = out.suffix.lower()
-    if suffix not in (".xlsx", ".xlsm") or (args.macros and suffix != ".xlsm"):
-        want = ".xlsm (--macros)" if args.macros else ".xlsx or .xlsm"
-        print(f"xlbuild: error: -o/--output must end in {want}; got {str(out)!r}", file=sys.stderr)
-        return EXIT_USAGE
-    if not out.parent.is_dir():
-        print(f"xlbuild: error: -o/--output: folder {str(out.parent)!r} does not exist",
-              file=sys.stderr)
-        return EXIT_USAGE
+        return _fail(str(e))
 
     from . import charts, model, workbook  # after validation: bad input costs no NumPy import
 
-    workbook.save(params, out, charts.Axes(**bounds), macros=suffix == ".xlsm")
-    m, c, k = params.m, params.c, params.k
-    print(f"{out}: {model.regime(m, c, k)}, ω = {model.omega(m, c, k):.4g} rad/s, "
-          f"α = {model.alpha(m, c):.4g} 1/s")
+    sheets = workbook.build(params, charts.Axes(**bounds))
+    data = workbook.package(sheets, macros=out.suffix.lower() == ".xlsm")
+    try:  # only writing is guarded: an OSError while building is a bug, and keeps its traceback
+        output.write_atomic(out, data)
+    except OSError as e:
+        return _fail(output.cannot_write(out, e.strerror or str(e)))
+    built = sheets[0].data  # what the sheet holds and shows, not what was typed
+    p = built["params"]
+    print(f"{out}: {model.regime(p.m, p.c, p.k)}, ω = {model.omega(p.m, p.c, p.k):.4g} rad/s, "
+          f"α = {model.alpha(p.m, p.c):.4g} 1/s")
+    if built["warning"]:
+        print(f"xlbuild: warning: {built['warning']} ({_sampling(p)})", file=sys.stderr)
     return 0
+
+
+def _sampling(p) -> str:
+    """The numbers behind a Δt warning: the period (or decay time) against Δt and the table."""
+    from . import model
+
+    T = model.period(p.m, p.c, p.k)
+    what, span = ("period", T) if T is not None else ("decay time", model.decay_time(p.m, p.c, p.k))
+    return f"{what} {span:.3g} s, Δt {p.dt:g} s, table 0 to {(model.ROWS - 1) * p.dt:g} s"

@@ -6,6 +6,8 @@ inputs with the same one-line message.
 from __future__ import annotations
 
 import math
+import numbers
+import re
 import tomllib
 from dataclasses import dataclass, fields
 from pathlib import Path
@@ -80,10 +82,38 @@ def check(name: str, value: object) -> float:
     """Return `value` as a float if it is a finite number inside SPECS[name]'s range."""
     spec = SPECS[name]
     want = f"--{name.replace('_', '-')} ({spec.label}) must be {spec.requirement()}"
-    try:
-        x = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        raise ParameterError(f"{want}; got {value!r}") from None
-    if not math.isfinite(x) or not spec.min <= x <= spec.max:
-        raise ParameterError(f"{want}; got {value}")
+    x = number(value)
+    if x is None or not math.isfinite(x) or not spec.min <= x <= spec.max:
+        raise ParameterError(f"{want}; got {shown(value)}")
     return x
+
+
+# Plain ASCII decimal or exponent form. float() also takes '５', '٣', '1_0', ' 5 ', 'nan' and
+# 'infinity'; [0-9], not \d, which matches any Unicode digit.
+NUMBER = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?")
+
+
+def number(value: object) -> float | None:
+    """`value` as a float, or None: a real number (not a bool) as it is, a string only if it
+    matches NUMBER, so the CLI and the library accept the same spellings."""
+    if isinstance(value, str):
+        return float(value) if NUMBER.fullmatch(value) else None
+    if isinstance(value, numbers.Real) and not isinstance(value, bool):
+        try:
+            return float(value)
+        except OverflowError:  # an int too large for a float: out of every range
+            return math.inf
+    return None
+
+
+def shown(value: object, limit: int = 40) -> str:
+    """`value` as a message echoes it: a number as it prints, anything else quoted (repr, so a
+    newline cannot break the line); cut to `limit` characters, so 100 kB are not echoed back."""
+    if isinstance(value, numbers.Real) and not isinstance(value, bool):
+        return cut(str(value), limit)  # inf, -0.1
+    return repr(cut(value if isinstance(value, str) else repr(value), limit))
+
+
+def cut(text: str, limit: int = 40) -> str:
+    """`text`, or its first `limit` - 3 characters and '...' if it is longer than `limit`."""
+    return text if len(text) <= limit else text[:limit - 3] + "..."
