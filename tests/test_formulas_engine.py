@@ -36,7 +36,7 @@ def test_recalculated_equals_cached_and_model(engine, tmp_path, case):
     scale = column_scales(stored)
     checked = 0
     for cell, text in formulas_of(path)[L.name].items():
-        value, want = got[cell], stored[cell]
+        value, want = got[cell], stored.get(cell, "")  # openpyxl reads a cached "" as None
         col = cell.rstrip("0123456789")
         if isinstance(value, formulas.functions.XlError) or str(value).startswith("#"):
             assert col in ANIMATION_COLUMNS and str(value) == "#N/A", f"{cell} {text} -> {value}"

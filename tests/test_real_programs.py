@@ -53,6 +53,8 @@ def _compare(program_values, stored, formulas, label):
             if isinstance(value, CellError) or isinstance(want, str) and want.startswith("#"):
                 assert value == "#N/A" and want == "#N/A" and _may_be_na(formula), (
                     f"{label} {sheet}!{ref} {formula}: program {value!r}, cached {want!r}")
+            elif want is None:  # a formula whose text is "" (openpyxl reads it as nothing)
+                assert value in (None, ""), f"{label} {sheet}!{ref}: program {value!r}, cached ''"
             elif isinstance(want, str):
                 assert value == want, f"{label} {sheet}!{ref}: program {value!r}, cached {want!r}"
             else:

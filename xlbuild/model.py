@@ -15,9 +15,23 @@ UNDER, CRITICAL, OVER = "under-damped", "critically damped", "over-damped"
 ROWS = 501  # t = 0, Δt, …, 500·Δt: the paper's rows 13..513
 
 
+CRITICAL_BAND = 1e-12
+"""c² − 4mk counts as 0 (critical damping) when |c² − 4mk| ≤ CRITICAL_BAND·4mk.
+
+Inside the band the sign of c² − 4mk is round-off: Gnumeric, which computes in extended
+precision, and LibreOffice, Excel and NumPy, which compute in double, can get opposite signs
+for the same inputs (2.2e-19 against 0 for m = 1000, c = 2, k = 0.001). The band puts every
+program on the same side; the critical form then differs from the exact motion by at most about
+CRITICAL_BAND·(αt)²·e^(−αt) ≤ 0.6·CRITICAL_BAND of the motion's scale.
+"""
+
+
 def discriminant(m: float, c: float, k: float) -> float:
-    """c² − 4mk: negative when the mass oscillates (the paper's case), zero at critical damping."""
-    return c**2 - 4 * m * k
+    """c² − 4mk, taken as 0 within CRITICAL_BAND of 4mk: negative when the mass oscillates (the
+    paper's case), zero at critical damping. Written c·c, not c², as the sheet writes it:
+    LibreOffice's c^2 is #NUM! when the square underflows."""
+    d = c * c - 4 * m * k
+    return 0.0 if abs(d) <= CRITICAL_BAND * 4 * m * k else d
 
 
 def regime(m: float, c: float, k: float) -> str:
@@ -27,7 +41,7 @@ def regime(m: float, c: float, k: float) -> str:
 
 def omega(m: float, c: float, k: float) -> float:
     """Damped angular frequency ω = √(4mk − c²)/(2m) (eq. 8); 0 when the mass does not oscillate."""
-    return np.sqrt(max(4 * m * k - c**2, 0)) / (2 * m)
+    return float(np.sqrt(4 * m * k - c * c) / (2 * m)) if discriminant(m, c, k) < 0 else 0.0
 
 
 def alpha(m: float, c: float) -> float:
@@ -62,10 +76,47 @@ def roots(m: float, c: float, k: float) -> tuple[float, float]:
     return -k / m / (a + b), -(a + b)
 
 
+def decay_time(m: float, c: float, k: float) -> float:
+    """1/|λ1|, the time the slower exponential takes to fall by e (critical or over-damped)."""
+    return -1 / roots(m, c, k)[0]
+
+
+def period(m: float, c: float, k: float) -> float | None:
+    """2π/ω when the mass oscillates, else None."""
+    w = omega(m, c, k)
+    return 2 * np.pi / w if w else None
+
+
+COARSE = "Δt is too coarse to show the motion: make Δt smaller"
+SHORT = "the table ends before the motion shows: make Δt larger"
+ROWS_PER_PERIOD = 10  # fewer rows a period draw a false curve (aliasing)
+ROWS_PER_DECAY = 2  # a decay faster than two rows is gone by the third
+TABLE_FRACTION = 4  # a table shorter than a quarter of a period (or decay time) shows no motion
+DECAYED = 3  # … unless it outlasts the decay: e^(−3) is 5 % of the start
+
+
+def sampling_warning(m: float, c: float, k: float, dt: float, t_end: float) -> str | None:
+    """COARSE when Δt cannot show the motion, SHORT when the table ends before it shows, else
+    None. The sheet's warning cell writes the same tests as a formula (sheets/mass_spring.py)."""
+    T = period(m, c, k)
+    if T is not None:
+        if T < ROWS_PER_PERIOD * dt:
+            return COARSE
+        if t_end < T / TABLE_FRACTION and t_end * alpha(m, c) < DECAYED:
+            return SHORT
+        return None
+    tau = decay_time(m, c, k)
+    if tau < ROWS_PER_DECAY * dt:
+        return COARSE
+    if t_end < tau / TABLE_FRACTION:
+        return SHORT
+    return None
+
+
 def energy_bounds(m: float, k: float, u0: float, v0: float) -> tuple[float, float]:
     """|u(t)| ≤ √(u0² + m·v0²/k) and |v(t)| ≤ √(v0² + k·u0²/m) in every regime: the energy
     ½mv² + ½ku² never grows, so neither term exceeds its value at t = 0."""
-    return np.sqrt(u0**2 + m * v0**2 / k), np.sqrt(v0**2 + k * u0**2 / m)
+    return np.sqrt(u0 * u0 + m * v0 * v0 / k), np.sqrt(v0 * v0 + k * u0 * u0 / m)
 
 
 def times(dt: float, rows: int = ROWS) -> np.ndarray:
@@ -73,13 +124,19 @@ def times(dt: float, rows: int = ROWS) -> np.ndarray:
     return np.concatenate(([0.0], np.cumsum(np.full(rows - 1, dt))))
 
 
+HYPERBOLIC_LIMIT = 1.0
+"""Over-damped rows with βt below this use cosh/sinh (no cancellation as β → 0), the others the
+two exponentials (no overflow as βt grows): each form where it is accurate."""
+
+
 def motion(m, c, k, u0, v0, t) -> tuple[np.ndarray, np.ndarray]:
     """Displacement u(t) and velocity v(t) = u'(t) for u(0) = u0, u'(0) = v0, in every regime.
 
     Under-damped: eq. 13, u = [u0 cos ωt + (u0α + v0)/ω · sin ωt] e^(−αt).
     Critical:     u = [u0 + (u0α + v0) t] e^(−αt).
-    Over-damped:  eq. 13 with cos → cosh and sin(ωt)/ω → sinh(βt)/β, written with e^(λ1 t) and
-                  e^(λ2 t), whose exponents are both negative, so nothing overflows.
+    Over-damped:  eq. 13 with cos → cosh, sin → sinh and ω → β while βt < 1; beyond, the same
+                  written with e^(λ1 t) and e^(λ2 t), whose exponents are both negative, so
+                  nothing overflows.
     """
     t = np.asarray(t, dtype=float)
     a = alpha(m, c)
@@ -97,9 +154,14 @@ def motion(m, c, k, u0, v0, t) -> tuple[np.ndarray, np.ndarray]:
     else:
         b = beta(m, c, k)
         l1, l2 = roots(m, c, k)
+        near = b * t < HYPERBOLIC_LIMIT
+        bt = np.where(near, b * t, 0.0)  # cosh/sinh only where they are used: no overflow
+        ch, sh, decay = np.cosh(bt), np.sinh(bt), np.exp(-a * t)
         e1, e2 = np.exp(l1 * t), np.exp(l2 * t)  # (e1 + e2)/2 = cosh(βt)·e^(−αt)
-        u = u0 * (e1 + e2) / 2 + (u0 * a + v0) * (e1 - e2) / (2 * b)
-        v = v0 * (e1 + e2) / 2 - (w02 * u0 + a * v0) * (e1 - e2) / (2 * b)
+        u = np.where(near, (u0 * ch + (u0 * a + v0) / b * sh) * decay,
+                     u0 * (e1 + e2) / 2 + (u0 * a + v0) * (e1 - e2) / (2 * b))
+        v = np.where(near, (v0 * ch - (w02 * u0 + a * v0) / b * sh) * decay,
+                     v0 * (e1 + e2) / 2 - (w02 * u0 + a * v0) * (e1 - e2) / (2 * b))
     return u, v
 
 

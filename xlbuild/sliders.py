@@ -56,14 +56,34 @@ class Slider:
 
     def value(self) -> float:
         """What the parameter formula computes at the starting position (IEEE, as a sheet does)."""
-        pos = self.position + self.shift if self.shift else self.position
-        d = self.divisor
-        return pos if d == 1 else pos / d if d > 1 else pos * (1 / d)
+        return scaled(self.position, self.divisor, self.shift)
 
     @property
     def start(self) -> int:
         """The bar's own starting position: the helper's, rounded into the bar's range."""
         return max(self.pmin, min(self.pmax, round(self.position)))
+
+
+def scaled(position: float, divisor: float, shift: int) -> float:
+    """What the parameter formula computes from a helper position (IEEE, as a sheet does)."""
+    pos = position + shift if shift else position
+    return pos if divisor == 1 else pos / divisor if divisor > 1 else pos * (1 / divisor)
+
+
+def exact_position(value: float, divisor: float, shift: int) -> float:
+    """The helper position whose scaled value is `value` itself, bit for bit: a whole number when
+    one does (the value is on the bar's grid), else the nearest double that does, else the
+    closest there is. Never a neighbouring grid value: the sheet holds what was typed."""
+    guess = value * divisor - shift
+    candidates = [float(round(guess)), guess]
+    up = down = guess
+    for _ in range(8):
+        up, down = math.nextafter(up, math.inf), math.nextafter(down, -math.inf)
+        candidates += [up, down]
+    for p in candidates:
+        if scaled(p, divisor, shift) == value:
+            return p
+    return min(candidates[1:], key=lambda p: abs(scaled(p, divisor, shift) - value))
 
 
 def plan(sheet_key: str, values: dict[str, float]) -> list[Slider]:
@@ -94,9 +114,7 @@ def plan(sheet_key: str, values: dict[str, float]) -> list[Slider]:
         shift = math.floor(lo * divisor + 1e-9) if lo < 0 else 0
         pmin = max(math.ceil(lo * divisor - shift - 1e-9), 1 if s.get("positive") else 0)
         pmax = min(math.floor(hi * divisor - shift + 1e-9), LIMIT)
-        position = v * divisor - shift
-        if abs(position - round(position)) < 1e-9 * max(1.0, abs(position)):
-            position = float(round(position))  # on the grid: a whole position, the exact value
+        position = exact_position(v, divisor, shift)
         out.append(Slider(key, s["label"], s["cell"], helper, s["anchor"], divisor, shift,
                           pmin, pmax, position))
     return out

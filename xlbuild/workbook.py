@@ -8,13 +8,12 @@ from __future__ import annotations
 import datetime as _dt
 import io
 import os
-import tempfile
 from dataclasses import replace
 from pathlib import Path
 
 import xlsxwriter
 
-from . import charts, controls, sliders, vba
+from . import charts, controls, output, sliders, vba
 from .layout import MASS_SPRING, SHEETS
 from .params import TEMPLATES, Params
 from .sheets import Sheet, mass_spring, rc, time_state
@@ -37,6 +36,7 @@ STYLES: dict[str, dict] = {
     "geometry": {"num_format": "0.00"},
     "index": {"num_format": "0", "align": "center"},
     "label_left": {"bold": True},
+    "warning": {"bold": True, "font_color": "#C00000"},
     # the array blocks of TimeState: T filled blue (figure 17), the projections
     "rotation": {"num_format": "0.000", "bg_color": "#9DC3E6", "border": 1},
     "projection": {"num_format": "0.00"},
@@ -149,12 +149,6 @@ def _write_array(ws, block, fmt) -> None:
                 ws.write_number(r0 + i, c0 + j, float(values[i, j]), fmt)
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
 def save(params: Params, path: str | os.PathLike, axes: charts.Axes | None = None,
          macros: bool | None = None) -> Path:
     """Build the workbook for `params` and write it to `path` atomically; return the path.
@@ -164,15 +158,5 @@ def save(params: Params, path: str | os.PathLike, axes: charts.Axes | None = Non
     path = Path(path)
     if macros is None:
         macros = path.suffix.lower() == ".xlsm"
-    data = package(build(params, axes), macros)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    output.write_atomic(path, package(build(params, axes), macros))
     return path

@@ -7,6 +7,8 @@ change of curve, not of axis labels.
 """
 from __future__ import annotations
 
+import numpy as np
+
 from ..layout import MASS_SPRING as L
 from . import (BLUE, GREY, ORANGE, Axes, axis, line_series, nice_bound, symmetric_bound,
                tick_step)
@@ -59,7 +61,7 @@ def add(workbook, worksheet, sheet) -> None:
     state.set_y_axis(axis("v (m/s)", -ax.v_max, ax.v_max, tick_step(ax.v_max)))
     _insert(worksheet, state, "state")
 
-    _spring_chart(workbook, worksheet, sheet, ax)
+    _spring_chart(workbook, worksheet, sheet)
 
     ek, ep, total = sheet.data["energy"]
     energy = _chart(workbook, "Energy", dict(PLOT, height=0.64))  # room for the legend below
@@ -74,14 +76,18 @@ def add(workbook, worksheet, sheet) -> None:
     _insert(worksheet, energy, "energy")
 
 
-def _spring_chart(workbook, worksheet, sheet, ax: Axes) -> None:
+def _spring_chart(workbook, worksheet, sheet) -> None:
     """The spring through its vertices, the mass a square at vertex 0 (its centre), axes of equal
     scale so that the spring stretches and compresses while the axes stay put."""
     vert = L.tables["vertices"]
     L0 = L.constants["spring"]["L0"]
     _, _, w, h = PLACES["spring"]
-    y_lo = -nice_bound(ax.u_max + 0.1 * L0)  # room for the mass at the lowest reach
-    y_hi = nice_bound(1.1 * L0)
+    # the spring and its mass at every time of the table: the mass (vertex 0, drawn about 0.1·L0
+    # high) reaches the lowest u, vertex 1 sits L0/10 above the highest, the fixed end is at L0
+    u = sheet.data["u"]
+    low, high = min(0.0, float(np.min(u))), max(0.0, float(np.max(u)))
+    y_lo = -nice_bound(-low + 0.1 * L0)
+    y_hi = nice_bound(max(1.1 * L0, high + 0.2 * L0))
     px_per_unit = PLOT["height"] * h / (y_hi - y_lo)
     x_half = PLOT["width"] * w / px_per_unit / 2
 

@@ -13,32 +13,57 @@ import numpy as np
 
 from .. import model, sliders
 from ..layout import MASS_SPRING as L
+from ..layout import absolute
 from ..params import Params
 from . import Cell, Sheet, col_index
 
 NA = "#N/A"  # the cached value of NA(): charts leave the point out
 
 
+def _branches(t: str, velocity: bool) -> str:
+    """u(t), or v(t) = u'(t) with `velocity`, in every regime; `t` is the row's time cell ('B13').
+
+    Under-damped: eq. 13 verbatim. Critical: its limit ω → 0. Over-damped: eq. 13 with cos →
+    cosh, sin → sinh and ω → β while βt < 1, where the two exponentials would cancel; beyond,
+    the exponentials e^(λ1 t), e^(λ2 t), where cosh and sinh would overflow.
+    """
+    m, k, u0, v0 = (L.ref(n) for n in ("m", "k", "u0", "v0"))
+    w, a, d, b, l1, l2 = (L.ref(n) for n in ("omega", "alpha", "disc", "beta", "lambda1", "lambda2"))
+    if velocity:  # v0·cos − (k/m·u0 + α·v0)/ω·sin, and the same with cosh, sinh
+        first, second, sign = v0, f"({k}/{m}*{u0}+{a}*{v0})", "-"
+        critical = f"({v0}-({u0}*{a}+{v0})*{a}*{t})*EXP(-{a}*{t})"
+    else:  # u0·cos + (u0·α + v0)/ω·sin (eq. 13)
+        first, second, sign = u0, f"({u0}*{a}+{v0})", "+"
+        critical = f"({u0}+({u0}*{a}+{v0})*{t})*EXP(-{a}*{t})"
+    under = f"({first}*COS({w}*{t}){sign}{second}/{w}*SIN({w}*{t}))*EXP(-{a}*{t})"
+    hyperbolic = f"({first}*COSH({b}*{t}){sign}{second}/{b}*SINH({b}*{t}))*EXP(-{a}*{t})"
+    exponential = (f"{first}*(EXP({l1}*{t})+EXP({l2}*{t}))/2"
+                   f"{sign}{second}*(EXP({l1}*{t})-EXP({l2}*{t}))/(2*{b})")
+    over = f"IF({b}*{t}<{model.HYPERBOLIC_LIMIT:g},{hyperbolic},{exponential})"
+    return f"=IF({d}<0,{under},IF({d}=0,{critical},{over}))"
+
+
 def _u_formula(t: str) -> str:
     """u(t) in every regime; `t` is the time cell of the row, e.g. 'B13'."""
-    m, c, k, u0, v0 = (L.ref(n) for n in ("m", "c", "k", "u0", "v0"))
-    w, a, d, b, l1, l2 = (L.ref(n) for n in ("omega", "alpha", "disc", "beta", "lambda1", "lambda2"))
-    under = f"({u0}*COS({w}*{t})+({u0}*{a}+{v0})/{w}*SIN({w}*{t}))*EXP(-{a}*{t})"
-    critical = f"({u0}+({u0}*{a}+{v0})*{t})*EXP(-{a}*{t})"
-    over = (f"{u0}*(EXP({l1}*{t})+EXP({l2}*{t}))/2"
-            f"+({u0}*{a}+{v0})*(EXP({l1}*{t})-EXP({l2}*{t}))/(2*{b})")
-    return f"=IF({d}<0,{under},IF({d}=0,{critical},{over}))"
+    return _branches(t, velocity=False)
 
 
 def _v_formula(t: str) -> str:
-    """v(t) = u'(t), the same three branches differentiated."""
-    m, c, k, u0, v0 = (L.ref(n) for n in ("m", "c", "k", "u0", "v0"))
-    w, a, d, b, l1, l2 = (L.ref(n) for n in ("omega", "alpha", "disc", "beta", "lambda1", "lambda2"))
-    under = f"({v0}*COS({w}*{t})-({k}/{m}*{u0}+{a}*{v0})/{w}*SIN({w}*{t}))*EXP(-{a}*{t})"
-    critical = f"({v0}-({u0}*{a}+{v0})*{a}*{t})*EXP(-{a}*{t})"
-    over = (f"{v0}*(EXP({l1}*{t})+EXP({l2}*{t}))/2"
-            f"-({k}/{m}*{u0}+{a}*{v0})*(EXP({l1}*{t})-EXP({l2}*{t}))/(2*{b})")
-    return f"=IF({d}<0,{under},IF({d}=0,{critical},{over}))"
+    """v(t) = u'(t), the same branches differentiated."""
+    return _branches(t, velocity=True)
+
+
+def _warning_formula(last_t: str) -> str:
+    """The live Δt warning: the tests of model.sampling_warning as one formula."""
+    c = L.ref
+    T, dt, tau = c("period"), c("dt"), f"-1/{c('lambda1')}"
+    coarse, short = f'"{model.COARSE}"', f'"{model.SHORT}"'
+    under = (f"IF({T}<{model.ROWS_PER_PERIOD}*{dt},{coarse},"
+             f"IF(AND({last_t}<{T}/{model.TABLE_FRACTION},{last_t}*{c('alpha')}<{model.DECAYED}),"
+             f'{short},""))')
+    decaying = (f"IF({tau}<{model.ROWS_PER_DECAY}*{dt},{coarse},"
+                f'IF({last_t}<{tau}/{model.TABLE_FRACTION},{short},""))')
+    return f"=IF({c('disc')}<0,{under},{decaying})"
 
 
 def current_row(time: float, dt: float, rows: int) -> int:
@@ -81,11 +106,13 @@ def build(p: Params) -> Sheet:
     d = model.discriminant(p.m, p.c, p.k)
     w, a = model.omega(p.m, p.c, p.k), model.alpha(p.m, p.c)
     b = model.beta(p.m, p.c, p.k)
-    sh.put(c["omega"], f"=SQRT(MAX(4*{m_}*{k_}-{c_}^2,0))/(2*{m_})", w, "omega")
+    sh.put(c["omega"], f"=IF({c['disc']}<0,SQRT(4*{m_}*{k_}-{c_}*{c_})/(2*{m_}),0)", w, "omega")
     sh.put(c["alpha"], f"={c_}/(2*{m_})", a, "alpha")
 
     # derived quantities, beyond the paper
-    sh.put(c["disc"], f"={c_}^2-4*{m_}*{k_}", d, "derived")
+    band = f"{model.CRITICAL_BAND:.0E}"  # round-off: every program on the same side of 0
+    sh.put(c["disc"], f"=IF(ABS({c_}*{c_}-4*{m_}*{k_})<={band}*4*{m_}*{k_},0,{c_}*{c_}-4*{m_}*{k_})",
+           d, "derived")
     sh.put(c["omega0"], f"=SQRT({k_}/{m_})", model.omega0(p.m, p.k), "derived")
     sh.put(c["zeta"], f"={c_}/(2*SQRT({m_}*{k_}))", model.zeta(p.m, p.c, p.k), "derived")
     sh.put(c["period"], f'=IF({c["disc"]}<0,2*PI()/{c["omega"]},"none")',
@@ -112,6 +139,10 @@ def build(p: Params) -> Sheet:
     flag = 1 if now < t[-1] else 0
     sh.put(c["flag"], f"=IF({c['time']}<{last},1,0)", flag, "flag")
 
+    # beside Δt: a live warning when Δt cannot show the motion (follows the scroll bars)
+    warning = model.sampling_warning(p.m, p.c, p.k, p.dt, float(t[-1]))
+    sh.put(c["dt_warning"], _warning_formula(absolute(last)), warning or "", "warning")
+
     tref, fref = L.ref("time"), L.ref("flag")
     dtref = L.ref("dt")
     show = t <= now if flag == 1 else np.zeros(tab.rows, dtype=bool)
@@ -126,11 +157,12 @@ def build(p: Params) -> Sheet:
         "anim_u": f"=IF({cond},{ucol}{{r}},NA())",
         "anim_state_u": f"=IF({cond},{ucol}{{r}},NA())",
         "anim_state_v": f"=IF({cond},{vcol}{{r}},NA())",
-        "kinetic": f"=0.5*{L.ref('m')}*{vcol}{{r}}^2",
-        "potential": f"=0.5*{L.ref('k')}*{ucol}{{r}}^2",
+        # v*v, not v^2: LibreOffice's ^ is #NUM! when the square underflows (|v| < 1.5e-154)
+        "kinetic": f"=0.5*{L.ref('m')}*{vcol}{{r}}*{vcol}{{r}}",
+        "potential": f"=0.5*{L.ref('k')}*{ucol}{{r}}*{ucol}{{r}}",
         "energy": f"={cols['kinetic']}{{r}}+{cols['potential']}{{r}}",
     }
-    ek, ep = 0.5 * p.m * v**2, 0.5 * p.k * u**2
+    ek, ep = 0.5 * p.m * v * v, 0.5 * p.k * u * u
     energy = ek + ep
     index = {n: col_index(c) for n, c in cols.items()}
     cells = sh.cells
@@ -186,6 +218,6 @@ def build(p: Params) -> Sheet:
                 sh.put(cell, content, style="geometry")
 
     anim = [tab.span(n) for n in ("anim_u", "anim_state_u", "anim_state_v")]
-    sh.data.update(params=p, t=t, u=u, v=v, energy=(ek, ep, energy), now=now, flag=flag,
+    sh.data.update(params=p, warning=warning, t=t, u=u, v=v, energy=(ek, ep, energy), now=now, flag=flag,
                    spring=s, na_ranges=anim)
     return sh
