@@ -14,13 +14,14 @@ LibreOffice's rows booleans and dates are numbers (1.0, a serial day), as it hol
 that does not load fails the call, or with ``strict=False`` gives a :class:`LoadFailure` in its
 place.
 
-Measured on this 2-core machine with LibreOffice 7.4.7 and Gnumeric 1.12, for the workbook
-``xlbuild`` writes (two sheets, 513x20 and 513x26 cells, ~6100 formulas; 20 different files):
+Measured on this 2-core machine (LibreOffice 7.4.7, Gnumeric 1.12.55) with 20 workbooks as
+``xlbuild`` writes them (two sheets, 513x20 and 513x26 cells, ~6100 formulas, ~3000 #N/A):
 
-- LibreOffice: soffice starts in ~1.3 s (new profile), then ~0.45 s per file warm (load
-  ~0.2 s, calculateAll + read ~0.25 s); 20 files in ~10 s.  Re-running one loaded file with
-  other ``inputs`` costs ~0.2 s.  (The CSV path costs ~2.5 s per file: a soffice start each.)
-- Gnumeric: ~1.1 s per file for one ssconvert; with ``jobs=2`` 20 files take ~12 s.
+- LibreOffice: soffice starts in ~1.3 s, then ~0.5 s per file warm (0.35-0.77 s: load ~0.25 s,
+  calculateAll ~0.02 s, reading ~0.2 s); 20 files in 12-13 s, so ~100 files in about a minute.
+  Another ``inputs`` entry on the file just loaded costs ~0.28 s.  (The CSV path,
+  spreadsheets.libreoffice_values, costs ~1.8 s per file: a soffice start each.)
+- Gnumeric: ~0.6 s per file one at a time; 20 files with ``jobs=2`` in 9-10 s.
 
 See LAST_BATCH for the figures of the last LibreOffice call.
 """

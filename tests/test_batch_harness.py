@@ -220,7 +220,8 @@ def test_gnumeric_batch_reports_an_unloadable_file(gnumeric, books):
 @pytest.mark.parametrize("row", range(len(EDGES)), ids=[e[0] for e in EDGES])
 def test_what_the_programs_make_of_double_range_edges(row, lo, gnumeric):
     formula, want_lo, want_gnumeric = EDGES[row]
-    got_lo, got_gnumeric = lo["values"]["edges"]["Edges"][row][0], gnumeric["edges"]["Edges"][row][0]
+    got_lo = lo["values"]["edges"]["Edges"][row][0]
+    got_gnumeric = gnumeric["edges"]["Edges"][row][0]
     assert (type(got_lo), got_lo) == (type(want_lo), want_lo), formula
     assert (type(got_gnumeric), got_gnumeric) == (type(want_gnumeric), want_gnumeric), formula
 

@@ -16,11 +16,15 @@ put back as they were first, so a sweep over inputs loads the file once.
 PATH receives ``{"results": [RESULT, ...], "start_s", "total_s"}``, one RESULT per ENTRY, in
 order: ``{"sheets": {name: rows}, "seconds": S, "soffice_pids": [...]}``, or ``{"load_error":
 TEXT}`` for a file that does not load as a spreadsheet, or ``{"exception": TEXT}`` for anything
-else that went wrong (an input cell that does not exist, say); the session goes on.  A cell is a float (JSON number, written with repr: exact), a
-str, null (empty) or ``{"error": NAME}`` with Excel's spelling of LibreOffice's error code
-(``ERROR_NAMES``; other codes read ``Err:<code>``).  Booleans and dates come back as numbers,
-as LibreOffice holds them.  ``soffice_pids`` are the processes running with the private profile
-DIR when the file was read: the same for every file proves one session served them all.
+else (an input cell that does not exist, say); the session goes on either way.  A cell is a
+float (a JSON number written with repr: exact), a str, null (empty) or ``{"error": NAME}``,
+Excel's spelling of LibreOffice's error code (``ERROR_NAMES``; other codes read ``Err:<code>``,
+SQRT(-1) gives LibreOffice's own Err:502).  Booleans and dates come back as numbers, as
+LibreOffice holds them.  ``soffice_pids`` are the processes running with the private profile
+DIR when the file was read: the same for every file shows one session served them all.
+
+DIR should set OOXMLRecalcMode to "never" (tests/batch.py writes it): calculateAll recalculates
+once, after the inputs are set.
 """
 
 import json
@@ -41,6 +45,7 @@ SPREADSHEET = "com.sun.star.sheet.SpreadsheetDocument"
 
 
 def error_name(code):
+    """Excel's name of a LibreOffice error code, or LibreOffice's own Err:<code>."""
     return ERROR_NAMES.get(code, f"Err:{code}")
 
 
@@ -110,6 +115,7 @@ def column_name(c):
 
 
 def split_ref(doc, ref):
+    """The cell of "Sheet1!C4" (or "'My sheet'!C4")."""
     sheet, addr = ref.rsplit("!", 1)
     return doc.Sheets.getByName(sheet.strip("'")).getCellRangeByName(addr)
 
@@ -125,6 +131,7 @@ def snapshot(cell):
 
 
 def put(cell, kind, content):
+    """Write what snapshot read (or an input) back into the cell."""
     if kind == "VALUE":
         cell.setValue(content)
     elif kind == "TEXT":
@@ -148,15 +155,14 @@ def soffice_pids(profile_url):
 
 
 def evaluate(doc, inputs, profile_url):
-    t0 = time.monotonic()
+    """Set the inputs, recalculate everything, read every sheet."""
     for ref, value in inputs.items():
         cell = split_ref(doc, ref)
         put(cell, "TEXT" if isinstance(value, str) else "VALUE",
             value if isinstance(value, str) else float(value))
     doc.calculateAll()
     sheets = {sheet.Name: sheet_rows(doc, sheet) for sheet in list(doc.Sheets)}
-    return {"sheets": sheets, "seconds": round(time.monotonic() - t0, 3),
-            "soffice_pids": soffice_pids(profile_url)}
+    return {"sheets": sheets, "soffice_pids": soffice_pids(profile_url)}
 
 
 class Session:
