@@ -146,3 +146,18 @@ def test_energy_is_flat_when_undamped_and_falls_when_damped(tmp_path, c, falls):
         assert np.all(np.diff(total) <= 1e-12 * e0) and total[-1] < 0.01 * e0
     else:
         assert np.ptp(total) <= 1e-9 * e0
+
+
+@pytest.mark.parametrize("u0,v0", [(10, 1.6), (-10, 0), (100, -1000), (-100, 50)])
+def test_spring_chart_holds_the_spring_and_mass_at_every_time(tmp_path, u0, v0):
+    """u₀ = 10 is inside the u₀ scroll bar's range; the chart must still show the mass (drawn
+    about L0/10 high about vertex 0) and the whole spring, up to its fixed end, at every row."""
+    path = build(tmp_path, **dict(FIG2, u0=u0, v0=v0))
+    values = cached(path)[L.name]
+    tab = L.tables["table"]
+    u = [values[tab.cell("u", i)] for i in range(tab.rows)]
+    L0 = L.constants["spring"]["L0"]
+    (_, y) = charts(path)["Spring"]["axes"]
+    mass_half = L0 / 20
+    assert y["min"] <= min(min(u), 0) - mass_half
+    assert y["max"] >= max(max(u) + L0 / 10, L0)

@@ -317,3 +317,55 @@ def test_macros_variant_is_reproducible_and_only_with_xlsm(tmp_path):
     assert not any("vba" in n.lower() for n in zipfile.ZipFile(plain).namelist())
     r = run(tmp_path, "--macros")
     assert r.returncode == 0 and (tmp_path / "mass_spring.xlsm").exists(), r.stderr
+
+
+# --- what the sheet holds and the CLI says (issue 9) ---
+
+@pytest.mark.parametrize("args,regime,cell,value", [
+    (["--m", "1000", "--c", "1.999999998", "--k", "0.001"], "under-damped", "C5", 1.999999998),
+    (["--c", "1e-11"], "under-damped", "C5", 1e-11),
+    (["--m", "5.1000000001"], "under-damped", "C4", 5.1000000001),
+    (["--m", "1000", "--c", "2", "--k", "0.001"], "critically damped", "C5", 2.0),
+])
+def test_the_sheet_holds_the_typed_value_and_the_cli_says_its_regime(tmp_path, args, regime,
+                                                                     cell, value):
+    r = run(tmp_path, *args, "-o", "x.xlsx")
+    assert r.returncode == 0, r.stderr
+    assert f"x.xlsx: {regime}," in r.stdout
+    values = cached(tmp_path / "x.xlsx")[L.name]
+    # the typed value, never a neighbouring grid value: to the last bit where the bar's /10
+    # can give it, else within one unit of the last place (1.9999999980000003 for 1.999999998)
+    assert abs(values[cell] - value) <= 2.3e-16 * value
+    assert values[L.cells["regime"]] == regime
+
+
+@pytest.mark.parametrize("args,warning", [
+    (["--m", "1", "--c", "0", "--k", "1000", "--dt", "0.2"], "too coarse"),  # period 0.199 s
+    (["--m", "1000", "--c", "0", "--k", "0.001"], "ends before"),  # period 6283 s, table 20 s
+    (["--m", "0.001", "--c", "1000", "--k", "100000", "--dt", "1"], "too coarse"),  # decays in 2 ms
+    ([], None),
+    (["--m", "1.9", "--c", "0.4", "--k", "51"], None),
+])
+def test_coarse_or_short_time_step_warns_in_the_cli_and_the_sheet(tmp_path, args, warning):
+    r = run(tmp_path, *args, "-o", "x.xlsx")
+    assert r.returncode == 0, r.stderr
+    shown = cached(tmp_path / "x.xlsx")[L.name].get(L.cells["dt_warning"])  # "" reads as None
+    if warning is None:
+        assert r.stderr == "" and shown is None
+    else:
+        lines = r.stderr.splitlines()
+        assert len(lines) == 1 and lines[0].startswith("xlbuild: warning: ") and warning in lines[0]
+        assert shown and warning in shown and lines[0].startswith(f"xlbuild: warning: {shown}")
+
+
+def test_a_value_no_scroll_bar_can_hold_is_kept_without_its_bar(tmp_path):
+    """u₀ = 1e-200 on the u₀ bar (−10 to 10 in steps of 0.1) would become 0: the cell keeps
+    the typed value as a number, that bar is left out, and the CLI says so."""
+    r = run(tmp_path, "--u0", "1e-200", "-o", "x.xlsx")
+    assert r.returncode == 0, r.stderr
+    assert "--u0 1e-200" in r.stderr and "no scroll bar" in r.stderr
+    from workbooks import formulas_of
+
+    assert cached(tmp_path / "x.xlsx")[L.name][L.cells["u0"]] == 1e-200
+    assert L.cells["u0"] not in formulas_of(tmp_path / "x.xlsx")[L.name]
+    assert L.cells["v0"] in formulas_of(tmp_path / "x.xlsx")[L.name]  # the other bars stay

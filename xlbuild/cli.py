@@ -122,6 +122,10 @@ def main(argv: list[str] | None = None) -> int:
     p = built["params"]
     print(f"{out}: {model.regime(p.m, p.c, p.k)}, ω = {model.omega(p.m, p.c, p.k):.4g} rad/s, "
           f"α = {model.alpha(p.m, p.c):.4g} 1/s")
+    for key in (k for sheet in sheets for k in sheet.data.get("unbarred", ())):
+        print(f"xlbuild: warning: --{key.replace('_', '-')} {getattr(params, key):g} is finer "
+              "than its scroll bar's steps: the cell holds it as typed, with no scroll bar",
+              file=sys.stderr)
     if built["warning"]:
         print(f"xlbuild: warning: {built['warning']} ({_sampling(p)})", file=sys.stderr)
     return 0

@@ -17,6 +17,11 @@ from .controls import ScrollBar
 from .params import TEMPLATES
 
 LIMIT = 30000  # the largest position Excel allows
+# A bar holds a typed value when its position gives it back to 12 significant digits. For m, c
+# and k that is to the last bit, or one unit of the last place where /10 cannot hit it; a bar
+# shifted for negative values (u0 = (L44-100)/10) resolves about ulp(100)/10 = 1.4e-15 and
+# cannot hold 1e-200 at all, which would become 0.
+HOLDS = 1e-12
 
 
 def _load() -> dict:
@@ -42,6 +47,7 @@ class Slider:
     pmax: int
     position: float  # the helper's starting content
     rows: bool = False  # a table-row bar: the value is the row's time
+    holds: bool = True  # False: no position gives the value back (see HOLDS)
 
     def formula(self, rows_span: str = "") -> str:
         """The parameter cell's formula, e.g. '=L41/10', '=(L44-100)/10', '=L43*10'."""
@@ -115,25 +121,33 @@ def plan(sheet_key: str, values: dict[str, float]) -> list[Slider]:
         pmin = max(math.ceil(lo * divisor - shift - 1e-9), 1 if s.get("positive") else 0)
         pmax = min(math.floor(hi * divisor - shift + 1e-9), LIMIT)
         position = exact_position(v, divisor, shift)
+        got = scaled(position, divisor, shift)
+        holds = got == v or abs(got - v) <= HOLDS * abs(v)
         out.append(Slider(key, s["label"], s["cell"], helper, s["anchor"], divisor, shift,
-                          pmin, pmax, position))
+                          pmin, pmax, position, holds=holds))
     return out
 
 
 def put(sheet, sheet_key: str, values: dict[str, float]) -> dict[str, Slider]:
     """Write a sheet's helper block (title, a label and a position per bar), list its scroll
     bars in ``sheet.data["scroll_bars"]``, and return the sliders by key; the parameter cells
-    themselves are the sheet module's to write, with ``Slider.formula`` and ``Slider.value``."""
+    themselves are the sheet module's to write, with ``Slider.formula`` and ``Slider.value``.
+
+    A value no position can hold (a shifted bar absorbs 1e-200 into its offset) gets no bar:
+    it is left out of the result, its cell holds the typed value, and its key is listed in
+    ``sheet.data["unbarred"]`` for the CLI to say so; the other bars keep their rows."""
     spec = SPEC[sheet_key]
     plan_ = plan(sheet_key, values)
+    kept = [s for s in plan_ if s.holds]
+    sheet.data.setdefault("unbarred", []).extend(s.key for s in plan_ if not s.holds)
     sheet.put(spec["title"], f"Scroll-bar positions (0–{LIMIT})", style="label_left")
     if "note" in spec:
         sheet.put(spec["note"], "each bar writes its position here; the yellow cell scales it",
                   style="text")
-    for s in plan_:
+    for s in kept:
         sheet.put(f"{spec['label_col']}{s.helper[len(spec['helper_col']):]}", s.label, style="label")
         sheet.put(s.helper, s.position, style="helper")
     sheet.data.setdefault("scroll_bars", []).extend(
         ScrollBar(sheet.name, s.anchor, s.helper, s.pmin, s.pmax, 1, max(1, (s.pmax - s.pmin) // 20),
-                  s.start, True, f"{s.label} scroll bar") for s in plan_)
-    return {s.key: s for s in plan_}
+                  s.start, True, f"{s.label} scroll bar") for s in kept)
+    return {s.key: s for s in kept}

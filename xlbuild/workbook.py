@@ -12,6 +12,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import xlsxwriter
+import xlsxwriter.worksheet
 
 from . import charts, controls, output, sliders, vba
 from .layout import MASS_SPRING, SHEETS
@@ -49,6 +50,20 @@ NA_STYLE = {"font_color": "#BFBFBF"}  # #N/A chart gaps, shown discreetly
 PRINT_AREAS = {"MassSpring": "A1:AM47", "TimeState": "A1:Z40"}
 
 COLUMN_WIDTHS = {"MassSpring": {"A": 10, "Q": 9, "S": 6}}
+DEFAULT_WIDTH = 8.43  # Excel's default column width, in characters
+
+
+class _Worksheet(xlsxwriter.worksheet.Worksheet):
+    """XlsxWriter's worksheet, writing each number cell with its shortest exact digits (repr),
+    as Excel writes 17: XlsxWriter's 16 would move a 17-digit input, and a scroll bar's helper
+    position, by a unit of the last place, so the cached values would not be what the cells
+    compute from the file."""
+
+    def _xml_number_element(self, number, attributes=[]) -> None:  # noqa: B006 (XlsxWriter's)
+        text = repr(float(number))
+        text = text[:-2] if text.endswith(".0") else text
+        attr = "".join(f' {key}="{self._escape_attributes(value)}"' for key, value in attributes)
+        self.fh.write(f"<c{attr}><v>{text}</v></c>")
 
 
 def build(params: Params | None = None, axes: charts.Axes | None = None) -> list[Sheet]:
@@ -105,13 +120,16 @@ def write(sheets: list[Sheet], target, macros: bool = False) -> None:
     wb.set_properties({"title": "Mass-spring system", "created": DOCUMENT_DATE})
     formats = {key: wb.add_format(spec) for key, spec in STYLES.items()}
     for i, sheet in enumerate(sheets):
-        ws = wb.add_worksheet(sheet.name)
+        ws = wb.add_worksheet(sheet.name, worksheet_class=_Worksheet)
         if macros:
             ws.set_vba_name(f"Sheet{i + 1}")
             if sheet.name == BUTTON["sheet"]:
                 ws.insert_button(BUTTON["cell"], {k: BUTTON[k] for k in
                                                   ("caption", "macro", "width", "height")})
-        for col, width in COLUMN_WIDTHS.get(sheet.name, {}).items():
+        widths = dict(COLUMN_WIDTHS.get(sheet.name, {}))
+        for col, width in sheet.data.get("column_widths", {}).items():  # the numbers' own
+            widths[col] = max(widths.get(col, DEFAULT_WIDTH), width)
+        for col, width in sorted(widths.items()):
             ws.set_column(f"{col}:{col}", width)
         for cell in sheet.cells:
             fmt = formats.get(cell.style)

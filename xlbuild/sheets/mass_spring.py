@@ -217,7 +217,13 @@ def build(p: Params) -> Sheet:
             else:
                 sh.put(cell, content, style="geometry")
 
+    # the table's columns wide enough for their largest number in the "0.00" format, so that a
+    # large motion shows its digits, not ###
+    shown = {"t": t, "u": u, "v": v, "anim_u": u, "anim_state_u": u, "anim_state_v": v,
+             "kinetic": ek, "potential": ep, "energy": energy}
+    widths = {cols[n]: max(len(f"{x:.2f}") for x in (np.min(a), np.max(a))) + 1.5
+              for n, a in shown.items()}
     anim = [tab.span(n) for n in ("anim_u", "anim_state_u", "anim_state_v")]
-    sh.data.update(params=p, warning=warning, t=t, u=u, v=v, energy=(ek, ep, energy), now=now, flag=flag,
+    sh.data.update(params=p, warning=warning, column_widths=widths, t=t, u=u, v=v, energy=(ek, ep, energy), now=now, flag=flag,
                    spring=s, na_ranges=anim)
     return sh

@@ -169,11 +169,15 @@ def build(p: Params, mass_spring: Sheet) -> Sheet:
     t, u, v = d["t"], d["u"], d["v"]
     t_end = float(t[-1])
     names = ("theta_v", "theta_u", "theta_t")
-    bars = sliders.put(sh, "time_state", {n: reduce_angle(getattr(p, n)) for n in names})
-    angles = [bars[n].value() for n in names]
+    typed = {n: reduce_angle(getattr(p, n)) for n in names}
+    bars = sliders.put(sh, "time_state", typed)
+    angles = [bars[n].value() if n in bars else typed[n] for n in names]
     s = time_scale(p, t_end)
     for name, value in zip(names, angles):
-        sh.put(c[name], bars[name].formula(), value, "input")
+        if name in bars:
+            sh.put(c[name], bars[name].formula(), value, "input")
+        else:  # no bar can hold it (sliders.put): the typed angle
+            sh.put(c[name], value, style="input")
     sh.put(c["scale"], s, style="input")
 
     # Rv, Ru, Rt: the paper's entries, cos/sin of RADIANS(angle); 0 and 1 as plain numbers
