@@ -28,8 +28,6 @@ See LAST_BATCH for the figures of the last LibreOffice call.
 from __future__ import annotations
 
 import json
-import os
-import signal
 import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -75,7 +73,7 @@ def libreoffice_batch(entries, *, timeout: float | None = None,
             code, stdout, stderr = ss.run_in_group([python, str(HELPER), str(job)], timeout,
                                                    env=ss._environment())
         finally:
-            left = _kill_processes_mentioning(profile.as_uri())
+            left = ss.processes_mentioning(profile.as_uri(), kill=True)
         if code != 0 or not out.is_file():
             raise SpreadsheetProgramError(f"uno_batch.py failed (exit {code}): "
                                           f"{stderr[-3000:]}{stdout[-1000:]}")
@@ -129,19 +127,3 @@ def _checked(results: list, strict: bool) -> list:
         raise SpreadsheetProgramError(f"{len(failed)} of {len(results)} files did not load:\n"
                                       + "\n".join(failed))
     return results
-
-
-def _kill_processes_mentioning(text: str) -> list[int]:
-    """SIGKILL the processes whose command line holds `text` (our private profile); their pids."""
-    found = []
-    for pid in os.listdir("/proc"):
-        if pid.isdigit():
-            try:
-                with open(f"/proc/{pid}/cmdline", "rb") as f:
-                    if text.encode() in f.read():
-                        os.kill(int(pid), signal.SIGKILL)
-                        found.append(int(pid))
-            except (OSError, ProcessLookupError):
-                pass
-    return found
-

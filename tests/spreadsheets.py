@@ -174,6 +174,23 @@ def run_in_group(cmd: list[str], timeout: float, **kw) -> tuple[int, str, str]:
     return proc.returncode, out.decode(errors="replace"), err.decode(errors="replace")
 
 
+def processes_mentioning(text: str, kill: bool = False) -> list[int]:
+    """The pids of the processes whose command line holds `text` (a private profile's path),
+    SIGKILLed first with `kill`: what a UNO helper may have left running."""
+    found = []
+    for pid in os.listdir("/proc"):
+        if pid.isdigit():
+            try:
+                with open(f"/proc/{pid}/cmdline", "rb") as f:
+                    if text.encode() in f.read():
+                        if kill:
+                            os.kill(int(pid), signal.SIGKILL)
+                        found.append(int(pid))
+            except (OSError, ProcessLookupError):
+                pass
+    return found
+
+
 def uno_python() -> str:
     """Path of a Python that can ``import uno`` (Debian's /usr/bin/python3 with python3-uno)."""
     candidate = os.environ.get("XLBUILD_UNO_PYTHON", "/usr/bin/python3")

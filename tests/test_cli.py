@@ -132,9 +132,11 @@ def test_read_only_folder_is_refused(tmp_path):
         ro.chmod(0o755)
 
 
-def test_symlink_stays_a_link_and_its_target_gets_the_workbook(tmp_path):
+@pytest.mark.parametrize("existing", [True, False], ids=["target exists", "dangling link"])
+def test_symlink_stays_a_link_and_its_target_gets_the_workbook(tmp_path, existing):
     (tmp_path / "lessons").mkdir()
-    (tmp_path / "lessons" / "week1.xlsx").write_bytes(b"old")
+    if existing:
+        (tmp_path / "lessons" / "week1.xlsx").write_bytes(b"old")
     (tmp_path / "current.xlsx").symlink_to("lessons/week1.xlsx")
     r = run(tmp_path, "-o", "current.xlsx")
     assert r.returncode == 0, r.stderr
@@ -142,16 +144,6 @@ def test_symlink_stays_a_link_and_its_target_gets_the_workbook(tmp_path):
     assert (tmp_path / "lessons" / "week1.xlsx").read_bytes()[:2] == b"PK"
     assert os.listdir(tmp_path / "lessons") == ["week1.xlsx"], "no temporary file left"
     assert sorted(os.listdir(tmp_path)) == ["current.xlsx", "lessons"]
-
-
-def test_dangling_symlink_writes_the_file_it_points_to(tmp_path):
-    (tmp_path / "lessons").mkdir()
-    (tmp_path / "next.xlsx").symlink_to("lessons/week2.xlsx")
-    r = run(tmp_path, "-o", "next.xlsx")
-    assert r.returncode == 0, r.stderr
-    assert os.readlink(tmp_path / "next.xlsx") == "lessons/week2.xlsx"
-    assert (tmp_path / "lessons" / "week2.xlsx").read_bytes()[:2] == b"PK"
-    assert os.listdir(tmp_path / "lessons") == ["week2.xlsx"], "no temporary file left"
 
 
 def test_write_error_is_one_line_and_leaves_no_temp(tmp_path, monkeypatch, capsys):

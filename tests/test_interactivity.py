@@ -28,7 +28,7 @@ from oletools.olevba import VBA_Parser
 
 from opc_check import check_package
 from spreadsheets import (LAST_RUN, RENDER_DIR, gnumeric_values, read_png, render_png, run_in_group,
-                          require_programs, uno_python)
+                          processes_mentioning, require_programs, uno_python)
 from xlbuild import model, workbook
 from xlbuild.params import Params
 
@@ -234,19 +234,6 @@ def _job(books) -> list[dict]:
     return steps
 
 
-def _processes_mentioning(text: str) -> list[int]:
-    found = []
-    for pid in os.listdir("/proc"):
-        if pid.isdigit():
-            try:
-                with open(f"/proc/{pid}/cmdline", "rb") as f:
-                    if text.encode() in f.read():
-                        found.append(int(pid))
-            except OSError:
-                pass
-    return found
-
-
 @pytest.fixture(scope="module")
 def lo(books):
     """Results of the LibreOffice session, by step tag (one soffice, stopped at the end)."""
@@ -258,7 +245,7 @@ def lo(books):
     try:
         returncode, out, err = run_in_group([python, str(HELPER), str(job)], HELPER_TIMEOUT)
     finally:
-        left = _processes_mentioning(str(profile))
+        left = processes_mentioning(str(profile))
         for pid in left:  # only processes started with our private profile
             try:
                 os.kill(pid, signal.SIGKILL)

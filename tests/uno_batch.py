@@ -34,31 +34,10 @@ import time
 import traceback
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from uno_office import load, office  # noqa: E402  (imports uno first)
+from uno_office import cell_value, error_name, load, office  # noqa: E402  (imports uno first)
 import uno  # noqa: E402
 
-ERROR_NAMES = {503: "#NUM!", 532: "#DIV/0!", 519: "#VALUE!", 524: "#REF!", 525: "#NAME?",
-               521: "#NULL!", 32767: "#N/A"}
-"""LibreOffice's error codes (FormulaError) that LibreOffice itself shows with Excel's names."""
-
 SPREADSHEET = "com.sun.star.sheet.SpreadsheetDocument"
-
-
-def error_name(code):
-    """Excel's name of a LibreOffice error code, or LibreOffice's own Err:<code>."""
-    return ERROR_NAMES.get(code, f"Err:{code}")
-
-
-def cell_value(cell):
-    """One cell's value, asked through UNO: for the entries the bulk arrays cannot decide."""
-    if cell.getError():
-        return {"error": error_name(cell.getError())}
-    kind = cell.Type.value
-    if kind == "EMPTY":
-        return None
-    if kind == "TEXT" or (kind == "FORMULA" and cell.FormulaResultType2 == 2):  # TEXT
-        return cell.getString()
-    return cell.getValue()
 
 
 def sheet_rows(doc, sheet):
@@ -105,7 +84,7 @@ def error_codes(doc, sheet, cells):
 
 
 def column_name(c):
-    """0 -> A, 25 -> Z, 26 -> AA."""
+    """0 -> A, 25 -> Z, 26 -> AA (xlbuild.sheets.col_name; the UNO Python runs without xlbuild)."""
     name = ""
     c += 1
     while c:

@@ -41,7 +41,7 @@ import time
 import traceback
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from uno_office import load, office  # noqa: E402  (imports uno first)
+from uno_office import cell_value as _cell_value, load, office  # noqa: E402  (imports uno first)
 from com.sun.star.awt import AdjustmentEvent  # noqa: E402
 from uno_run_macro import button_events  # noqa: E402
 from uno_scrollbars import describe, scroll_bars  # noqa: E402
@@ -50,14 +50,7 @@ MACRO_URL = "vnd.sun.star.script:VBAProject.{}?language=Basic&location=document"
 
 
 def cell_value(cell):
-    if cell.getError():
-        return {"error": cell.getError()}
-    kind = cell.Type.value
-    if kind == "EMPTY":
-        return None
-    if kind == "TEXT" or (kind == "FORMULA" and cell.FormulaResultType2 == 2):  # TEXT
-        return cell.getString()
-    return cell.getValue()
+    return _cell_value(cell, named_errors=False)  # tests compare LibreOffice's error codes
 
 
 def read(doc, ref):

@@ -94,3 +94,26 @@ def load(desktop, path: str, macros: bool = False):
     if doc is None:
         raise RuntimeError(f"LibreOffice could not load {path}")
     return doc
+
+
+ERROR_NAMES = {503: "#NUM!", 532: "#DIV/0!", 519: "#VALUE!", 524: "#REF!", 525: "#NAME?",
+               521: "#NULL!", 32767: "#N/A"}
+"""LibreOffice's error codes (FormulaError) that LibreOffice itself shows with Excel's names."""
+
+
+def error_name(code):
+    """Excel's name of a LibreOffice error code, or LibreOffice's own Err:<code>."""
+    return ERROR_NAMES.get(code, f"Err:{code}")
+
+
+def cell_value(cell, named_errors: bool = True):
+    """One cell's value through UNO: a float, a str, None (empty) or {"error": …}, the error
+    by its name ("#N/A") or, with named_errors=False, LibreOffice's code (32767)."""
+    if cell.getError():
+        return {"error": error_name(cell.getError()) if named_errors else cell.getError()}
+    kind = cell.Type.value
+    if kind == "EMPTY":
+        return None
+    if kind == "TEXT" or (kind == "FORMULA" and cell.FormulaResultType2 == 2):  # TEXT
+        return cell.getString()
+    return cell.getValue()
