@@ -7,6 +7,8 @@ change of curve, not of axis labels.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..layout import MASS_SPRING as L
@@ -88,6 +90,8 @@ def _spring_chart(workbook, worksheet, sheet) -> None:
     low, high = min(0.0, float(np.min(u))), max(0.0, float(np.max(u)))
     y_lo = -nice_bound(-low + 0.1 * L0)
     y_hi = nice_bound(max(1.1 * L0, high + 0.2 * L0))
+    step = nice_bound((y_hi - y_lo) / 6)  # ticks on whole steps from 0: bounds on the grid
+    y_lo, y_hi = -math.ceil(-y_lo / step - 1e-9) * step, math.ceil(y_hi / step - 1e-9) * step
     px_per_unit = PLOT["height"] * h / (y_hi - y_lo)
     x_half = PLOT["width"] * w / px_per_unit / 2
 
@@ -100,5 +104,5 @@ def _spring_chart(workbook, worksheet, sheet) -> None:
     ch.add_series(mass)
     ch.set_x_axis(axis("x (m)", -x_half, x_half, None, visible=False, crossing=-x_half,
                        major_gridlines={"visible": False}))
-    ch.set_y_axis(axis("y (m)", y_lo, y_hi, nice_bound((y_hi - y_lo) / 6)))
+    ch.set_y_axis(axis("y (m)", y_lo, y_hi, step))
     _insert(worksheet, ch, "spring")
