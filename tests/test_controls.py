@@ -1,7 +1,8 @@
-"""Form-control scroll bars: the package stays valid, LibreOffice and Gnumeric read them.
+"""Form controls: the package stays valid, LibreOffice and Gnumeric read them.
 
 The workbook here is a small stand-in for the real one: two sheets, a formula on a linked cell,
-a comment on each sheet and an Animation button on sheet 1 (existing VML to merge into).
+a comment on each sheet (existing VML to merge into), five scroll bars and, on sheet 1, an
+Animation button written by controls.py like the scroll bars.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ import pytest
 import xlsxwriter
 
 from opc_check import check_package
-from xlbuild.controls import ScrollBar, add_scroll_bars
+from xlbuild.controls import Button, ScrollBar, add_controls
 
 HERE = Path(__file__).resolve().parent
 SYSTEM_PYTHON = "/usr/bin/python3"
@@ -33,7 +34,7 @@ R = "{http://schemas.openxmlformats.org/officeDocument/2006/relationships}"
 XDR = "{http://schemas.openxmlformats.org/drawingml/2006/spreadsheetDrawing}"
 CTRL_PROP = "http://schemas.openxmlformats.org/officeDocument/2006/relationships/ctrlProp"
 
-CONTROLS = [
+BARS = [
     ScrollBar("MassSpring", "D4:G4", "T4", min=1, max=200, inc=1, page=10, value=51, name="Mass"),
     ScrollBar("MassSpring", "D5:G5", "T5", min=0, max=100, inc=2, page=5, value=23, name="Damping"),
     ScrollBar("MassSpring", "H4:H8", "T6", min=0, max=500, inc=5, page=50, value=25,
@@ -41,11 +42,13 @@ CONTROLS = [
     ScrollBar("TimeState", "A2:D2", "T2", max=360, inc=3, page=15, value=30, name="Theta v"),
     ScrollBar("TimeState", "A4:D4", "T3", max=360, value=0),  # unnamed: "Scroll Bar 3"
 ]
-NAMES = ["Mass", "Damping", "Stiffness", "Theta v", "Scroll Bar 3"]
+BUTTON = Button("MassSpring", "I2", "Animation", "Animation", 64, 20, "Animation button")
+CONTROLS = [*BARS[:3], BUTTON, *BARS[3:]]
 
 
-def xlsxwriter_book(comments: bool = True, button: bool = True) -> bytes:
-    """Two sheets; C4 = T4/10 on MassSpring, F2 = T2*3 on TimeState; cached values match."""
+def xlsxwriter_book(comments: bool = True, button: bool = False) -> bytes:
+    """Two sheets; C4 = T4/10 on MassSpring, F2 = T2*3 on TimeState; cached values match.
+    `button`: XlsxWriter's own (VML-only) button, the Excel 2007 form Gnumeric is compared on."""
     buf = io.BytesIO()
     wb = xlsxwriter.Workbook(buf, {"in_memory": True})
     ms, ts = wb.add_worksheet("MassSpring"), wb.add_worksheet("TimeState")
@@ -68,7 +71,7 @@ def xlsxwriter_book(comments: bool = True, button: bool = True) -> bytes:
 @pytest.fixture(scope="module")
 def book(tmp_path_factory) -> Path:
     path = tmp_path_factory.mktemp("controls") / "controls.xlsx"
-    path.write_bytes(add_scroll_bars(xlsxwriter_book(), CONTROLS))
+    path.write_bytes(add_controls(xlsxwriter_book(), CONTROLS))
     return path
 
 
@@ -91,13 +94,15 @@ def test_openpyxl_still_loads_it(book):
 
 
 def test_same_input_gives_the_same_bytes():
-    first = add_scroll_bars(xlsxwriter_book(), CONTROLS)
-    assert add_scroll_bars(xlsxwriter_book(), CONTROLS) == first
+    first = add_controls(xlsxwriter_book(), CONTROLS)
+    assert add_controls(xlsxwriter_book(), CONTROLS) == first
     with zipfile.ZipFile(io.BytesIO(first)) as z, \
             zipfile.ZipFile(io.BytesIO(xlsxwriter_book())) as src:
         names = z.namelist()
         assert names[:len(src.namelist())] == src.namelist()  # input order kept, new parts after
-        assert names[len(src.namelist()):] == [f"xl/ctrlProps/ctrlProp{i}.xml" for i in range(1, 6)]
+        assert names[len(src.namelist()):] == [
+            *(f"xl/ctrlProps/ctrlProp{i}.xml" for i in range(1, 5)), "xl/drawings/drawing1.xml",
+            "xl/ctrlProps/ctrlProp5.xml", "xl/ctrlProps/ctrlProp6.xml", "xl/drawings/drawing2.xml"]
         assert {i.date_time for i in z.infolist()} == {(1980, 1, 1, 0, 0, 0)}
         assert {i.compress_type for i in z.infolist()} == {zipfile.ZIP_DEFLATED}
 
@@ -105,7 +110,7 @@ def test_same_input_gives_the_same_bytes():
 def test_one_legacy_drawing_per_sheet_with_comments_button_and_bars(book):
     parts = parts_of(book.read_bytes())
     for sheet, vml, kinds in (
-            ("sheet1", "vmlDrawing1", ["Button", "Note", "Scroll", "Scroll", "Scroll"]),
+            ("sheet1", "vmlDrawing1", ["Note", "Scroll", "Scroll", "Scroll", "Button"]),
             ("sheet2", "vmlDrawing2", ["Note", "Scroll", "Scroll"])):
         assert parts[f"xl/worksheets/{sheet}.xml"].count(b"<legacyDrawing ") == 1
         root = ET.fromstring(parts[f"xl/drawings/{vml}.vml"])
@@ -152,6 +157,11 @@ def test_x14_controls_mirror_the_vml(book):
             assert rel.get("Type") == CTRL_PROP
             prop = ET.fromstring(parts[posixpath.normpath("xl/worksheets/" + rel.get("Target"))])
             client = clients[int(control.get("shapeId"))]
+            if prop.get("objectType") == "Button":
+                assert client.get("ObjectType") == "Button" and prop.get("lockText") == "1"
+                assert client.findtext(X + "FmlaMacro") == "[0]!Animation"
+                assert control.find(MAIN + "controlPr").get("macro") == "[0]!Animation"
+                continue
             assert client.get("ObjectType") == prop.get("objectType") == "Scroll"
             for tag, attr in (("FmlaLink", "fmlaLink"), ("Min", "min"), ("Max", "max"),
                               ("Inc", "inc"), ("Page", "page"), ("Val", "val"), ("Dx", "dx")):
@@ -166,7 +176,7 @@ def test_x14_controls_mirror_the_vml(book):
                    ("Stiffness", "MassSpring!$T$6"), ("Theta v", "TimeState!$T$2"),
                    ("Scroll Bar 3", "TimeState!$T$3")]
     types = parts["[Content_Types].xml"].decode()
-    for i in range(1, 6):
+    for i in range(1, 7):
         assert (f'<Override PartName="/xl/ctrlProps/ctrlProp{i}.xml" '
                 'ContentType="application/vnd.ms-excel.controlproperties+xml"/>') in types
 
@@ -183,7 +193,7 @@ def test_a_sheet_without_vml_gets_a_new_part_in_the_right_places(tmp_path):
     chart.add_series({"values": "=MassSpring!$B$11:$B$12"})
     ms.insert_chart("E10", chart)
     wb.close()
-    out = add_scroll_bars(buf.getvalue(), [ScrollBar("TimeState", "A1:C1", "T1", name="t"),
+    out = add_controls(buf.getvalue(), [ScrollBar("TimeState", "A1:C1", "T1", name="t"),
                                            ScrollBar("MassSpring", "A1:C1", "T1")])
     path = tmp_path / "fresh.xlsx"
     path.write_bytes(out)
@@ -202,16 +212,17 @@ def test_a_sheet_without_vml_gets_a_new_part_in_the_right_places(tmp_path):
 
 
 def test_adding_twice_joins_the_existing_blocks(tmp_path):
-    once = add_scroll_bars(xlsxwriter_book(), CONTROLS[:1])
-    twice = add_scroll_bars(once, CONTROLS[1:])
+    once = add_controls(xlsxwriter_book(), CONTROLS[:1])
+    twice = add_controls(once, CONTROLS[1:])
     path = tmp_path / "twice.xlsx"
     path.write_bytes(twice)
     check_package(path)
     sheet = parts_of(twice)["xl/worksheets/sheet1.xml"].decode()
-    assert sheet.count("<controls>") == 1 and sheet.count("<control ") == 3
-    assert sheet.count("<legacyDrawing ") == 1
+    assert sheet.count("<controls>") == 1 and sheet.count("<control ") == 4
+    assert sheet.count("<legacyDrawing ") == 1 and sheet.count("<drawing ") == 1
     ids = shape_ids(parts_of(twice)["xl/drawings/vmlDrawing1.vml"])
-    assert len(ids) == len(set(ids)) == 5
+    assert len(ids) == len(set(ids)) == 5  # the comment, three bars and the button
+    assert parts_of(twice)["xl/drawings/drawing1.xml"].count(b"a14:compatExt") == 4
 
 
 @pytest.mark.parametrize("kwargs", [
@@ -225,7 +236,7 @@ def test_invalid_scroll_bars_are_refused(kwargs):
 
 def test_unknown_sheet_is_refused():
     with pytest.raises(ValueError, match="no sheet named"):
-        add_scroll_bars(xlsxwriter_book(), [ScrollBar("Nope", "A1:B1", "T1")])
+        add_controls(xlsxwriter_book(), [ScrollBar("Nope", "A1:B1", "T1")])
 
 
 # -- LibreOffice --------------------------------------------------------------------------------
@@ -257,10 +268,11 @@ def test_libreoffice_imports_every_scroll_bar(ods_content):
     def field(el, name):
         return el.get(f"{{{FORM}}}{name}", ODS_DEFAULTS.get(name))
 
-    bars = {el.get(f"{{{FORM}}}name"): el for el in ods_content.iter(f"{{{FORM}}}value-range")}
-    assert list(bars) == NAMES
-    for name, c in zip(NAMES, CONTROLS):
-        el = bars[name]
+    bars = {el.get(f"{{{FORM}}}linked-cell"): el
+            for el in ods_content.iter(f"{{{FORM}}}value-range")}
+    assert list(bars) == [f"{c.sheet}.{c.link}" for c in BARS]  # one per bar, in order
+    for c in BARS:
+        el = bars[f"{c.sheet}.{c.link}"]
         assert field(el, "control-implementation") == "ooo:com.sun.star.form.component.ScrollBar"
         assert field(el, "linked-cell") == f"{c.sheet}.{c.link}"
         assert (field(el, "min-value"), field(el, "max-value")) == (str(c.min), str(c.max))
@@ -284,16 +296,16 @@ def test_moving_a_bar_in_libreoffice_writes_the_linked_cell_and_recalculates(boo
     """Setting the control model's ScrollValue is enough: its OCellValueBinding writes T4."""
     cells = ["MassSpring!T4", "MassSpring!C4", "TimeState!T2", "TimeState!F2"]
     cmd = [SYSTEM_PYTHON, str(HERE / "uno_scrollbars.py"), str(book),
-           "--set", "MassSpring/Mass=80", "--set", "TimeState/Theta v=90"]
+           "--set", "MassSpring!T4=80", "--set", "TimeState!T2=90"]
     for cell in cells:
         cmd += ["--cell", cell]
     run = subprocess.run(cmd, capture_output=True, text=True, timeout=180)
     assert run.returncode == 0, run.stderr
     result = json.loads(run.stdout)
-    controls = {c["name"]: c for c in result["controls"]}
-    assert list(controls) == NAMES
-    for name, c in zip(NAMES, CONTROLS):
-        got = controls[name]
+    controls = {c["linked_cell"]: c for c in result["controls"]}
+    assert list(controls) == [f"{c.sheet}!{c.link}" for c in BARS]
+    for c in BARS:
+        got = controls[f"{c.sheet}!{c.link}"]
         assert got["binding"] == "com.sun.star.comp.sheet.OCellValueBinding"
         assert got["linked_cell"] == f"{c.sheet}!{c.link}"
         assert (got["min"], got["max"], got["inc"], got["page"], got["value"]) == \
@@ -317,18 +329,19 @@ def ssconvert(src: Path, dest: Path) -> str:
 
 @needs_gnumeric
 def test_gnumeric_converts_without_new_warnings(book, tmp_path):
-    """Gnumeric complains only about XlsxWriter's button and comment VML, before and after."""
+    """Gnumeric complains about our button's VML as about XlsxWriter's (the same Excel 2007
+    form) and the comments', and about nothing the controls add."""
     plain = tmp_path / "plain.xlsx"
-    plain.write_bytes(xlsxwriter_book())
+    plain.write_bytes(xlsxwriter_book(button=True))
     baseline = ssconvert(plain, tmp_path / "plain.csv")
     stderr = ssconvert(book, tmp_path / "controls.csv")
     print("ssconvert stderr:\n" + stderr)
-    assert stderr == baseline
+    assert sorted(stderr.splitlines()) == sorted(baseline.splitlines())  # shapes' order differs
     assert not re.search(r"(?i)scroll|ctrlProp|control|anchor|legacy", stderr)
     assert (tmp_path / "controls.csv").read_text().splitlines()[3].split(",")[2] == "5.1"
 
     bare = tmp_path / "bare.xlsx"  # scroll bars only: nothing at all on stderr
-    bare.write_bytes(add_scroll_bars(xlsxwriter_book(comments=False, button=False), CONTROLS))
+    bare.write_bytes(add_controls(xlsxwriter_book(comments=False), BARS))
     assert ssconvert(bare, tmp_path / "bare.csv") == ""
 
 
@@ -341,5 +354,5 @@ def test_gnumeric_reads_every_scroll_bar(book, tmp_path):
                        for k in ("Input", "Min", "Max", "Inc", "Page", "Value", "Horizontal"))
                  for b in bars)
     want = sorted((f"{c.sheet}!${c.link[0]}${c.link[1:]}", str(c.min), str(c.max), str(c.inc),
-                   str(c.page), str(c.value), "1" if c.horizontal else "0") for c in CONTROLS)
+                   str(c.page), str(c.value), "1" if c.horizontal else "0") for c in BARS)
     assert got == want

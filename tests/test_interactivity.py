@@ -171,13 +171,13 @@ def _job(books) -> list[dict]:
         {"tag": "x.formulas", "op": "formulas", "refs": cells},
         {"tag": "x.before", "op": "read",
          "refs": cells + [f"{MS}!{u_col}{FIRST}:{u_col}{LAST}"]},
-        {"tag": "x.set_m", "op": "set", "sheet": MS, "bar": m_bar.name, "value": M_POSITION},
+        {"tag": "x.set_m", "op": "set", "sheet": MS, "bar": m_bar.link, "value": M_POSITION},
         {"tag": "x.m_set", "op": "read", "refs": [f"{MS}!C4"]},
         {"tag": "x.recalc1", "op": "recalc"},
         {"tag": "x.m_recalc", "op": "read",
          "refs": [f"{MS}!C4", f"{MS}!{u_col}{FIRST}:{u_col}{LAST}",
                   f"{MS}!{t_col}{FIRST}:{t_col}{LAST}"]},
-        {"tag": "x.set_t", "op": "set", "sheet": MS, "bar": t_bar.name, "value": TIME_ROW},
+        {"tag": "x.set_t", "op": "set", "sheet": MS, "bar": t_bar.link, "value": TIME_ROW},
         {"tag": "x.t_set", "op": "read", "refs": [f"{MS}!C9", f"{MS}!F9", f"{MS}!L21"]},
         {"tag": "x.recalc2", "op": "recalc"},
         {"tag": "x.t_recalc", "op": "read",
@@ -192,7 +192,7 @@ def _job(books) -> list[dict]:
         bar = build_bar(books, e.sheet, e.cell)
         for label, position in (("min", e.pmin), ("next", e.pmin + 1), ("max", e.pmax)):
             steps += [{"tag": f"x.sweep.{e.sheet}.{e.key}.{label}.set", "op": "set",
-                       "sheet": e.sheet, "bar": bar.name, "value": position},
+                       "sheet": e.sheet, "bar": bar.link, "value": position},
                       {"tag": f"x.sweep.{e.sheet}.{e.key}.{label}", "op": "read",
                        "refs": [f"{e.sheet}!{e.cell}"]}]
     steps.append({"tag": "x.close", "op": "close"})
@@ -217,15 +217,15 @@ def _job(books) -> list[dict]:
          "refs": [f"{MS}!C9", f"{MS}!F9", f"{MS}!B513", f"{MS}!F13:F513", f"{MS}!H13:I513",
                   f"{TS}!E13:G513"]},
         # after the reset, the time bar drives the animated curve again
-        {"tag": "m.set_t", "op": "set", "sheet": MS, "bar": t_bar.name, "value": TIME_ROW},
+        {"tag": "m.set_t", "op": "set", "sheet": MS, "bar": t_bar.link, "value": TIME_ROW},
         {"tag": "m.recalc2", "op": "recalc"},
         {"tag": "m.t_after_reset", "op": "read",
          "refs": [f"{MS}!F9", f"{MS}!C13:C513", f"{MS}!F13:F513", f"{MS}!H13:I513"]},
         # the bars' assigned macro: animate, then move the m bar two ways
         {"tag": "m.animate2", "op": "run", "macro": "Animation.Animate"},
-        {"tag": "m.model_set", "op": "set", "sheet": MS, "bar": m_bar.name, "value": 60},
+        {"tag": "m.model_set", "op": "set", "sheet": MS, "bar": m_bar.link, "value": 60},
         {"tag": "m.after_model_set", "op": "formulas", "refs": [f"{MS}!F9", f"{MS}!F14"]},
-        {"tag": "m.fire", "op": "fire", "sheet": MS, "bar": m_bar.name,
+        {"tag": "m.fire", "op": "fire", "sheet": MS, "bar": m_bar.link,
          "value": FIRE_POSITION},
         {"tag": "m.after_fire", "op": "formulas", "refs": [f"{MS}!F9", f"{MS}!F14"]},
         {"tag": "m.after_fire_values", "op": "read", "refs": [f"{MS}!{m_bar.link}", f"{MS}!C4"]},
@@ -288,7 +288,8 @@ def test_libreoffice_imports_every_scroll_bar_the_build_lists(books, lo, variant
     assert len([b for b in wanted if b.sheet == MS]) >= 6  # m, c, k, u0, v0, time
     assert len(got) == len(wanted), [c["name"] for c in got]
     for bar in wanted:
-        found = [c for c in got if c["sheet"] == bar.sheet and c["name"] == bar.name]
+        found = [c for c in got if c["sheet"] == bar.sheet
+                 and c["linked_cell"] == f"{bar.sheet}!{bar.link}"]
         assert len(found) == 1, (bar, got)
         c = found[0]
         assert c["binding"] == "com.sun.star.comp.sheet.OCellValueBinding", c
@@ -501,11 +502,11 @@ def test_scroll_bars_are_assigned_reset_animation_in_the_xlsm_only(books, lo):
     .xlsx's bars have none.  A user's move (the control's own adjustment event) runs
     ResetAnimation: the flag's formula is back."""
     reset = MACRO_URL.format("ResetAnimation")
-    names = {b.name for bars in books["bars"].values() for b in bars}
+    links = {f"{b.sheet}!{b.link}" for bars in books["bars"].values() for b in bars}
     for tag, want in (("m.events", [["XAdjustmentListener", "adjustmentValueChanged", "Script",
                                      reset]]), ("x.events", [])):
-        bars = [e for e in ok(lo, tag) if e[1] in names]
-        assert len(bars) == len(names), (tag, bars)
+        bars = [e for e in ok(lo, tag) if e[4] in links]
+        assert len(bars) == len(links), (tag, bars)
         for e in bars:
             assert e[3] == want, (tag, e)
     ok(lo, "m.animate2")

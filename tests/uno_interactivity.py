@@ -20,7 +20,7 @@ and a ``tag`` (the key of its result in the output's ``"results"``):
 ``{"op": "read", "refs": [...]}``           values of "Sheet!A1" or "Sheet!A1:B9" (see below)
 ``{"op": "formulas", "refs": [...]}``       the Formula property of single cells
 ``{"op": "rects", "refs": [...]}``          [x, y, width, height] of cell ranges, 1/100 mm
-``{"op": "set", "sheet": S, "bar": N,       the bar's model ScrollValue = V (what dragging the
+``{"op": "set", "sheet": S, "bar": L,       the bar linked to cell L: ScrollValue = V (dragging the
   "value": V}``                             thumb stores; the cell binding writes the cell)
 ``{"op": "fire", "sheet": S, "bar": N,      the bar's *view* control gets V and the adjustment
   "value": V}``                             event its window sends when a user moves the bar
@@ -70,10 +70,13 @@ def read(doc, ref):
     return rows
 
 
-def find_bar(doc, sheet_name, name):
-    found = [m for s, m in scroll_bars(doc) if s.Name == sheet_name and m.Name == name]
+def find_bar(doc, sheet_name, link):
+    """The scroll bar on `sheet_name` linked to cell `link` ("L41"): Excel's VML ids
+    (_x0000_sNNNN) leave LibreOffice to name the bars itself, so the link is what tells them."""
+    found = [m for s, m in scroll_bars(doc) if s.Name == sheet_name
+             and describe(doc, s, m)["linked_cell"] == f"{sheet_name}!{link}"]
     if len(found) != 1:
-        raise LookupError(f"{len(found)} scroll bars named {name!r} on {sheet_name!r}")
+        raise LookupError(f"{len(found)} scroll bars linked to {link!r} on {sheet_name!r}")
     return found[0]
 
 

@@ -27,7 +27,7 @@ def data(sheet, ref):
 
 
 def button_events(doc):
-    """(sheet, control name, label, [(listener, method, type, code)])"""
+    """(sheet, control name, label, [(listener, method, type, code)], linked cell or None)"""
     found = []
     sheets = doc.Sheets
     for i in range(sheets.Count):
@@ -42,7 +42,14 @@ def button_events(doc):
                     (e.ListenerType, e.EventMethod, e.ScriptType, e.ScriptCode)
                     for e in form.getScriptEvents(c)
                 ]
-                found.append((sheet.Name, control.Name, label, events))
+                binding = control.getValueBinding() if hasattr(control, "getValueBinding") else None
+                linked = None
+                if binding is not None and hasattr(binding, "BoundCell"):
+                    cell = binding.BoundCell
+                    at = sheets.getByIndex(cell.Sheet).getCellByPosition(cell.Column, cell.Row)
+                    linked = f"{sheets.getByIndex(cell.Sheet).Name}!" + \
+                        at.AbsoluteName.split(".")[-1].replace("$", "")
+                found.append((sheet.Name, control.Name, label, events, linked))
     return found
 
 

@@ -63,7 +63,7 @@ def read_cells(doc, refs):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("book")
-    ap.add_argument("--set", action="append", default=[], metavar="SHEET/NAME=VALUE")
+    ap.add_argument("--set", action="append", default=[], metavar="SHEET!LINKEDCELL=VALUE")
     ap.add_argument("--cell", action="append", default=[], metavar="SHEET!A1")
     args = ap.parse_args()
 
@@ -74,10 +74,9 @@ def main():
             result = {"controls": [describe(doc, s, m) for s, m in scroll_bars(doc)],
                       "before": read_cells(doc, args.cell)}
             for item in args.set:
-                target, value = item.rsplit("=", 1)
-                sheet_name, name = target.split("/", 1)
+                target, value = item.rsplit("=", 1)  # the bar linked to that cell
                 model = next(m for s, m in scroll_bars(doc)
-                             if s.Name == sheet_name and m.Name == name)
+                             if describe(doc, s, m)["linked_cell"] == target)
                 model.ScrollValue = int(value)  # the binding writes the linked cell
             result["after_set"] = read_cells(doc, args.cell)
             doc.calculateAll()

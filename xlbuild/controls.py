@@ -1,20 +1,25 @@
-"""Excel form-control scroll bars, added to a package XlsxWriter has already written.
+"""Excel form controls (scroll bars and buttons), added to a package XlsxWriter has written.
 
-XlsxWriter cannot write scroll bars, so :func:`add_scroll_bars` post-processes the zip.
-Each :class:`ScrollBar` becomes, from the one description:
+XlsxWriter cannot write scroll bars, so :func:`add_controls` post-processes the zip. Each
+:class:`ScrollBar` or :class:`Button` becomes, from the one description, what Excel 2010+ saves
+(../shared/research/excel-form-controls.md, facts from 13 Excel-saved files):
 
-* a VML shape (``ObjectType="Scroll"``) in the sheet's legacy drawing: the Excel 2007 form,
-  and the only one LibreOffice and Gnumeric read;
-* an Excel 2010 ``xl/ctrlProps/ctrlPropN.xml`` part plus a ``<controls>`` entry in the sheet,
-  inside ``mc:AlternateContent Requires="x14"``, as Excel 2010+ writes it.
+* a VML shape (``ObjectType="Scroll"`` or ``"Button"``, id ``_x0000_sNNNN``) in the sheet's
+  legacy drawing: the Excel 2007 form, and the only one LibreOffice and Gnumeric read; a
+  control's macro is its ``<x:FmlaMacro>[0]!Name``;
+* an ``xl/ctrlProps/ctrlPropN.xml`` part plus a ``<control>`` entry in the sheet, inside
+  ``mc:AlternateContent Requires="x14"``; the macro goes on ``<controlPr macro="[0]!Name">``,
+  never in the ctrlProp part, whose schema (CT_FormControlPr) has no such attribute;
+* a hidden DrawingML copy in the sheet's drawing part, beside the charts
+  (``<a14:compatExt spid="_x0000_sNNNN"/>`` inside ``mc:AlternateContent Requires="a14"``).
 
-The hidden DrawingML twin Excel also writes is left out: LibreOffice and Gnumeric ignore it,
-and Excel is reported to recreate it (not verified: no Excel here). ``x14=False`` writes the
-VML alone, the Excel 2007 storage, in case Excel ever objects to the x14 parts.
+So a sheet never mixes the Excel 2007 and 2010 styles: every control on it has all three.
+``x14=False`` writes the VML alone, the Excel 2007 storage (no ctrlProps, no copies).
 
 Linked cells are written sheet-qualified (``MassSpring!$T$4``, quoted only when the name
 needs it) in both parts: LibreOffice resolves an unqualified link against the *first* sheet,
-and Excel accepts qualified links.
+and Excel accepts qualified links. ``<x:Horiz>True</x:Horiz>``, not Excel's empty form, which
+Gnumeric reads as vertical; both are schema-valid.
 """
 
 from __future__ import annotations
@@ -27,7 +32,7 @@ from dataclasses import dataclass
 from xml.etree import ElementTree as ET
 from xml.sax.saxutils import escape
 
-__all__ = ["ScrollBar", "add_scroll_bars"]
+__all__ = ["Button", "ScrollBar", "add_controls"]
 
 NS_MAIN = "http://schemas.openxmlformats.org/spreadsheetml/2006/main"
 NS_R = "http://schemas.openxmlformats.org/officeDocument/2006/relationships"
@@ -38,16 +43,22 @@ NS_XDR = "http://schemas.openxmlformats.org/drawingml/2006/spreadsheetDrawing"
 NS_V = "urn:schemas-microsoft-com:vml"
 NS_O = "urn:schemas-microsoft-com:office:office"
 NS_X = "urn:schemas-microsoft-com:office:excel"
+NS_A = "http://schemas.openxmlformats.org/drawingml/2006/main"
+NS_A14 = "http://schemas.microsoft.com/office/drawing/2010/main"
+COMPAT_EXT = "{63B3BB69-23CF-44E3-9099-C40C66FF867C}"  # the a:ext that holds a14:compatExt
 
 REL_OFFICE_DOC = NS_R + "/officeDocument"
 REL_VML = NS_R + "/vmlDrawing"
 REL_CTRL_PROP = NS_R + "/ctrlProp"
+REL_DRAWING = NS_R + "/drawing"
+CT_DRAWING = "application/vnd.openxmlformats-officedocument.drawing+xml"
 CT_VML = "application/vnd.openxmlformats-officedocument.vmlDrawing"
 CT_CTRL_PROP = "application/vnd.ms-excel.controlproperties+xml"
 
 ZIP_DATE = (1980, 1, 1, 0, 0, 0)  # as XlsxWriter's in-memory mode
 VALUE_LIMIT = 30000  # Excel's range for Min/Max/Val/Inc/Page
 DX = 22  # scroll bar arrow width in px, Excel's default
+EMU_PER_PX = 9525  # at 96 dpi
 
 _CELL = re.compile(r"^\$?([A-Z]{1,3})\$?([1-9][0-9]*)$")
 _SHAPE_ID = re.compile(r"^_x0000_s([0-9]+)$")
@@ -55,9 +66,10 @@ _SHAPE_ID = re.compile(r"^_x0000_s([0-9]+)$")
 _TAG = re.compile(r"""<(/?)([A-Za-z_][\w.:-]*)"""
                   r"""((?:\s+[^\s=/>]+\s*=\s*(?:"[^"]*"|'[^']*'))*)\s*(/?)>""")
 
-# CT_Worksheet children that must come after <legacyDrawing>, and after <controls>.
-_AFTER_LEGACY = {"legacyDrawingHF", "drawingHF", "picture", "oleObjects", "controls",
-                 "webPublishItems", "tableParts", "extLst", "AlternateContent"}
+# CT_Worksheet children that must come after <drawing>, after <legacyDrawing>, after <controls>.
+_AFTER_DRAWING = {"legacyDrawing", "legacyDrawingHF", "drawingHF", "picture", "oleObjects",
+                  "controls", "webPublishItems", "tableParts", "extLst", "AlternateContent"}
+_AFTER_LEGACY = _AFTER_DRAWING - {"legacyDrawing"}
 _AFTER_CONTROLS = {"webPublishItems", "tableParts", "extLst"}
 
 SHAPETYPE_201 = (
@@ -104,10 +116,34 @@ class ScrollBar:
             raise ValueError("inc and page must be >= 1")
 
 
-def add_scroll_bars(package: bytes, controls: list[ScrollBar], *, x14: bool = True) -> bytes:
+@dataclass(frozen=True)
+class Button:
+    """A form-control command button that runs a macro (.xlsm): its top-left cell, its size in
+    pixels, its caption and the macro it runs, e.g. the paper's Animation button."""
+
+    sheet: str
+    cell: str
+    caption: str
+    macro: str
+    width: int = 64
+    height: int = 20
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        if not _CELL.match(self.cell.upper()):
+            raise ValueError(f"cell must be one cell like 'K7', got {self.cell!r}")
+        if not self.macro or self.width < 1 or self.height < 1:
+            raise ValueError("a button needs a macro and a positive size")
+
+
+Control = ScrollBar | Button
+
+
+def add_controls(package: bytes, controls: list[Control], *, x14: bool = True) -> bytes:
     """Return ``package`` (.xlsx/.xlsm bytes) with ``controls`` added; deterministic.
 
-    ``x14=False`` writes the VML only (Excel 2007 storage), without ctrlProps and <controls>.
+    ``x14=False`` writes the VML only (Excel 2007 storage), without ctrlProps, <controls> and
+    the DrawingML copies.
     """
     with zipfile.ZipFile(io.BytesIO(package)) as zin:
         parts = {info.filename: zin.read(info) for info in zin.infolist()}
@@ -133,9 +169,35 @@ def add_scroll_bars(package: bytes, controls: list[ScrollBar], *, x14: bool = Tr
 
 # -- one sheet ----------------------------------------------------------------------------------
 
-def _add_to_sheet(parts: dict, sheet_part: str, controls: list[ScrollBar], blocks: set,
+@dataclass(frozen=True)
+class _Placed:
+    """A control with its shape id and its anchor: (col, px, row, px) of both corners."""
+
+    control: Control
+    sid: int
+    start: tuple[int, int, int, int]
+    end: tuple[int, int, int, int]
+
+    @property
+    def name(self) -> str:
+        kind = "Button" if isinstance(self.control, Button) else "Scroll Bar"
+        return self.control.name or f"{kind} {(self.sid - 1) % 1024 + 1}"
+
+
+def _anchor(c: Control, grid) -> tuple[tuple[int, int, int, int], tuple[int, int, int, int]]:
+    """The corners a control covers: a scroll bar its cells, a button its size from its cell."""
+    if isinstance(c, ScrollBar):
+        (c1, r1), (c2, r2) = _cells(c.anchor)
+        return (c1, 0, r1, 0), (c2 + 1, 0, r2 + 1, 0)
+    col, row = _cell(c.cell.upper())
+    return (col, 0, row, 0), (*grid.col_at(grid.x(col) + c.width),
+                              *grid.row_at(grid.y(row) + c.height))
+
+
+def _add_to_sheet(parts: dict, sheet_part: str, controls: list[Control], blocks: set,
                   x14: bool) -> None:
-    """Merge the sheet's scroll bars into its VML (creating it if needed) and its x14 block."""
+    """Merge the sheet's controls into its VML (creating it if needed), its x14 block and its
+    drawing part."""
     xml = parts[sheet_part].decode("utf-8")
     rels = _rels(parts, sheet_part)
     tail = _tail(xml)
@@ -154,17 +216,20 @@ def _add_to_sheet(parts: dict, sheet_part: str, controls: list[ScrollBar], block
         rid = _add_rel(parts, sheet_part, REL_VML, vml_part)
         at = next((s for name, s, _ in tail if name in _AFTER_LEGACY), xml.rindex("</worksheet>"))
         xml = xml[:at] + f'<legacyDrawing r:id="{rid}"/>' + xml[at:]
-    vml, shape_ids = _merge_vml(vml, controls, _Grid(xml), blocks)
+    grid = _Grid(xml)
+    vml, shape_ids = _merge_vml(vml, controls, grid, blocks)
     parts[vml_part] = vml.encode("utf-8")
+    placed = [_Placed(c, sid, *_anchor(c, grid)) for c, sid in zip(controls, shape_ids)]
     if x14:
-        xml = _add_x14(parts, sheet_part, xml, controls, shape_ids)
+        xml = _add_x14(parts, sheet_part, xml, placed)
+        xml = _add_copies(parts, sheet_part, xml, placed)
     parts[sheet_part] = _declare(xml, {"r": NS_R}).encode("utf-8")
     if not re.search(rb'<Default\s+Extension="vml"', parts["[Content_Types].xml"], re.I):
         _add_content_type(parts, f'<Default Extension="vml" ContentType="{CT_VML}"/>')
 
 
-def _merge_vml(vml: str, controls: list[ScrollBar], grid, blocks: set) -> tuple[str, list[int]]:
-    """Append the scroll-bar shapes to a VML part; return it and the new numeric shape ids."""
+def _merge_vml(vml: str, controls: list[Control], grid, blocks: set) -> tuple[str, list[int]]:
+    """Append the controls' shapes to a VML part; return it and the new numeric shape ids."""
     root = _parse_vml(vml.encode("utf-8"))
     head = re.search(r"<xml\b[^>]*>", vml).group(0)
     prefixes = dict(re.findall(r'xmlns:(\w+)="([^"]*)"', head))
@@ -172,7 +237,6 @@ def _merge_vml(vml: str, controls: list[ScrollBar], grid, blocks: set) -> tuple[
         vml = _normalise_vml(root)  # e.g. openpyxl's ns0:/ns1: prefixes
     used = {int(m.group(1)) for el in root.iter() for key in ("id", f"{{{NS_O}}}spid")
             if (m := _SHAPE_ID.match(el.get(key, "")))}
-    names = {el.get("id") for el in root.iter(f"{{{NS_V}}}shape")}
     own = _idmap_blocks(root)
     ids = _new_ids(sorted(own), used, len(controls), blocks)
     new_own = sorted(own | {(i - 1) // 1024 for i in ids})
@@ -184,71 +248,95 @@ def _merge_vml(vml: str, controls: list[ScrollBar], grid, blocks: set) -> tuple[
                      vml, count=1)
     has_type = any(el.get("id") == "_x0000_t201" for el in root.iter(f"{{{NS_V}}}shapetype"))
     z = sum(1 for _ in root.iter(f"{{{NS_V}}}shape"))
+    names = set()
     new = [] if has_type else [SHAPETYPE_201]
     for k, (c, sid) in enumerate(zip(controls, ids), start=1):
         if c.name and c.name in names:
-            raise ValueError(f"shape name {c.name!r} is used twice on sheet {c.sheet!r}")
+            raise ValueError(f"control name {c.name!r} is used twice on sheet {c.sheet!r}")
         names.add(c.name)
-        new.append(_vml_shape(c, sid, z + k, grid))
+        start, end = _anchor(c, grid)
+        shape = _vml_button if isinstance(c, Button) else _vml_scroll_bar
+        new.append(shape(c, sid, z + k, start, end, grid))
     end = vml.rindex("</xml>")
     return vml[:end] + "".join(new) + vml[end:], ids
 
 
-def _vml_shape(c: ScrollBar, sid: int, z: int, grid) -> str:
-    """The VML <v:shape> of one scroll bar (Excel's form, as for its Spinner)."""
-    (c1, r1), (c2, r2) = _cells(c.anchor)
-    left, top = grid.x(c1), grid.y(r1)
-    width, height = grid.x(c2 + 1) - left, grid.y(r2 + 1) - top
-    ident = (f'id="{_esc(c.name)}" o:spid="_x0000_s{sid}"' if c.name else f'id="_x0000_s{sid}"')
-    alt = f' alt="{_esc(c.name)}"' if c.name else ""
+def _vml_geometry(sid: int, z: int, start, end, grid, extra_style: str = "") -> tuple[str, str]:
+    """The shape's id and CSS position (Excel's ``_x0000_sNNNN``; the readable name lives in
+    the x14 <control name>), and its x:Anchor: columns, rows and pixel offsets."""
+    left, top = grid.x(start[0]) + start[1], grid.y(start[2]) + start[3]
+    width, height = grid.x(end[0]) + end[1] - left, grid.y(end[2]) + end[3] - top
     style = (f"position:absolute;margin-left:{_pt(left)}pt;margin-top:{_pt(top)}pt;"
-             f"width:{_pt(width)}pt;height:{_pt(height)}pt;z-index:{z}")
+             f"width:{_pt(width)}pt;height:{_pt(height)}pt;z-index:{z}{extra_style}")
+    anchor = ", ".join(str(n) for n in (*start, *end))
+    return f'id="_x0000_s{sid}" type="#_x0000_t201" style="{style}"', f"<x:Anchor>{anchor}</x:Anchor>"
+
+
+def _vml_scroll_bar(c: ScrollBar, sid: int, z: int, start, end, grid) -> str:
+    """The VML <v:shape> of one scroll bar (Excel's form, as for its Spinner)."""
+    shape, anchor = _vml_geometry(sid, z, start, end, grid)
+    alt = f' alt="{_esc(c.name)}"' if c.name else ""
     horiz = "<x:Horiz>True</x:Horiz>" if c.horizontal else ""  # Gnumeric needs "True"
     return (
-        f'<v:shape {ident} type="#_x0000_t201"{alt} style="{style}" '
-        'strokecolor="windowText [64]" o:insetmode="auto">'
+        f'<v:shape {shape}{alt} strokecolor="windowText [64]" o:insetmode="auto">'
         '<o:lock v:ext="edit" rotation="t" text="t"/><x:ClientData ObjectType="Scroll">'
-        f"<x:Anchor>{c1}, 0, {r1}, 0, {c2 + 1}, 0, {r2 + 1}, 0</x:Anchor>"
-        f"<x:FmlaLink>{_esc(_link(c))}</x:FmlaLink><x:Val>{c.value}</x:Val>"
+        f"{anchor}<x:FmlaLink>{_esc(_link(c))}</x:FmlaLink><x:Val>{c.value}</x:Val>"
         f"<x:Min>{c.min}</x:Min><x:Max>{c.max}</x:Max><x:Inc>{c.inc}</x:Inc>"
         f"<x:Page>{c.page}</x:Page>{horiz}<x:Dx>{DX}</x:Dx>{_macro_vml(c)}</x:ClientData></v:shape>"
     )
 
 
-def _macro_vml(c: ScrollBar) -> str:
-    """The bar's assigned macro, as Excel writes it for XlsxWriter's buttons: [0]!Name."""
+def _vml_button(c: Button, sid: int, z: int, start, end, grid) -> str:
+    """The VML <v:shape> of a command button: Excel 2007's form, caption centred."""
+    shape, anchor = _vml_geometry(sid, z, start, end, grid, ";mso-wrap-style:tight")
+    alt = f' alt="{_esc(c.name)}"' if c.name else ""
+    return (
+        f'<v:shape {shape}{alt} o:button="t" fillcolor="buttonFace [67]" '
+        'strokecolor="windowText [64]" o:insetmode="auto">'
+        '<v:fill color2="buttonFace [67]" o:detectmouseclick="t"/><o:lock v:ext="edit" rotation="t"/>'
+        '<v:textbox style="mso-direction-alt:auto" o:singleclick="f"><div style="text-align:center">'
+        f'<font face="Calibri" size="220" color="#000000">{_esc(c.caption)}</font></div></v:textbox>'
+        f'<x:ClientData ObjectType="Button">{anchor}<x:PrintObject>False</x:PrintObject>'
+        f"<x:AutoFill>False</x:AutoFill>{_macro_vml(c)}<x:TextHAlign>Center</x:TextHAlign>"
+        "<x:TextVAlign>Center</x:TextVAlign></x:ClientData></v:shape>"
+    )
+
+
+def _macro_vml(c: Control) -> str:
+    """The control's assigned macro, as Excel writes it in VML: [0]!Name."""
     return f"<x:FmlaMacro>[0]!{_esc(c.macro)}</x:FmlaMacro>" if c.macro else ""
 
 
-def _macro_attr(c: ScrollBar) -> str:
-    return f' fmlaMacro="[0]!{_esc(c.macro)}"' if c.macro else ""
+def _ctrl_prop(c: Control) -> str:
+    """The ctrlProp part: the control's type and state, never its macro (CT_FormControlPr)."""
+    if isinstance(c, Button):
+        body = 'objectType="Button" lockText="1"'
+    else:
+        horiz = ' horiz="1"' if c.horizontal else ""
+        body = (f'objectType="Scroll" dx="{DX}" fmlaLink="{_esc(_link(c))}"{horiz} '
+                f'inc="{c.inc}" max="{c.max}" min="{c.min}" page="{c.page}" val="{c.value}"')
+    return ('<?xml version="1.0" encoding="UTF-8" standalone="yes"?>\n'
+            f'<formControlPr xmlns="{NS_X14}" {body}/>')
 
 
-def _add_x14(parts: dict, sheet_part: str, xml: str, controls: list[ScrollBar],
-             shape_ids: list[int]) -> str:
+def _add_x14(parts: dict, sheet_part: str, xml: str, placed: list[_Placed]) -> str:
     """Write one ctrlProp part per control and its <control> entry in the sheet's x14 block."""
     items = []
-    for c, sid in zip(controls, shape_ids):
+    for p in placed:
+        c = p.control
         prop = _new_name(parts, "xl/ctrlProps/ctrlProp", ".xml")
-        horiz = ' horiz="1"' if c.horizontal else ""
-        parts[prop] = (
-            '<?xml version="1.0" encoding="UTF-8" standalone="yes"?>\n'
-            f'<formControlPr xmlns="{NS_X14}" objectType="Scroll" dx="{DX}" '
-            f'fmlaLink="{_esc(_link(c))}"{_macro_attr(c)}{horiz} inc="{c.inc}" max="{c.max}" '
-            f'min="{c.min}" '
-            f'page="{c.page}" val="{c.value}"/>'
-        ).encode("utf-8")
+        parts[prop] = _ctrl_prop(c).encode("utf-8")
         _add_content_type(parts, f'<Override PartName="/{prop}" ContentType="{CT_CTRL_PROP}"/>')
         rid = _add_rel(parts, sheet_part, REL_CTRL_PROP, prop)
-        (c1, r1), (c2, r2) = _cells(c.anchor)
-        name = _esc(c.name or f"Scroll Bar {(sid - 1) % 1024 + 1}")
+        flags = ' print="0" autoFill="0"' if isinstance(c, Button) else ""
+        macro = f' macro="[0]!{_esc(c.macro)}"' if c.macro else ""
         alt = f' altText="{_esc(c.name)}"' if c.name else ""
         items.append(
             f'<mc:AlternateContent xmlns:mc="{NS_MC}"><mc:Choice Requires="x14">'
-            f'<control shapeId="{sid}" r:id="{rid}" name="{name}">'
-            f'<controlPr defaultSize="0" autoPict="0"{alt}>'
+            f'<control shapeId="{p.sid}" r:id="{rid}" name="{_esc(p.name)}">'
+            f'<controlPr defaultSize="0"{flags} autoPict="0"{macro}{alt}>'
             '<anchor moveWithCells="1" sizeWithCells="1">'
-            f"<from>{_xdr(c1, r1)}</from><to>{_xdr(c2 + 1, r2 + 1)}</to>"
+            f"<from>{_xdr(*p.start)}</from><to>{_xdr(*p.end)}</to>"
             "</anchor></controlPr></control></mc:Choice></mc:AlternateContent>"
         )
     xml = _declare(xml, {"xdr": NS_XDR, "x14": NS_X14, "mc": NS_MC})
@@ -262,6 +350,50 @@ def _add_x14(parts: dict, sheet_part: str, xml: str, controls: list[ScrollBar],
              + "".join(items) + "</controls></mc:Choice></mc:AlternateContent>")
     at = next((s for name, s, _ in tail if name in _AFTER_CONTROLS), xml.rindex("</worksheet>"))
     return xml[:at] + block + xml[at:]
+
+
+def _add_copies(parts: dict, sheet_part: str, xml: str, placed: list[_Placed]) -> str:
+    """Each control's hidden DrawingML copy in the sheet's drawing part (created if the sheet
+    has none), as Excel 2010+ writes it; returns the sheet XML, with <drawing> if it was new."""
+    tail = _tail(xml)
+    drawing = next((t for t in tail if t[0] == "drawing"), None)
+    if drawing:
+        rid = _attr(xml[drawing[1]:drawing[2]], "r:id")
+        part = _resolve(sheet_part, _rels(parts, sheet_part)[rid][1])
+    else:
+        part = _new_name(parts, "xl/drawings/drawing", ".xml")
+        parts[part] = ('<?xml version="1.0" encoding="UTF-8" standalone="yes"?>\n'
+                       f'<xdr:wsDr xmlns:xdr="{NS_XDR}" xmlns:a="{NS_A}"></xdr:wsDr>').encode()
+        _add_content_type(parts, f'<Override PartName="/{part}" ContentType="{CT_DRAWING}"/>')
+        rid = _add_rel(parts, sheet_part, REL_DRAWING, part)
+        at = next((s for name, s, _ in tail if name in _AFTER_DRAWING), xml.rindex("</worksheet>"))
+        xml = xml[:at] + f'<drawing r:id="{rid}"/>' + xml[at:]
+    text = parts[part].decode("utf-8")
+    root = re.search(r"<xdr:wsDr\b[^>]*>", text)
+    if root is None or f'xmlns:a="{NS_A}"' not in root.group(0):
+        raise ValueError(f"{part}: expected <xdr:wsDr> declaring xmlns:a")
+    copies = "".join(_copy(p) for p in placed)
+    end = text.rindex("</xdr:wsDr>")
+    parts[part] = (text[:end] + copies + text[end:]).encode("utf-8")
+    return xml
+
+
+def _copy(p: _Placed) -> str:
+    """One control's hidden DrawingML copy: a zero-size rectangle tied to its VML shape."""
+    descr = f' descr="{_esc(p.control.name)}"' if p.control.name else ""
+    return (
+        f'<mc:AlternateContent xmlns:mc="{NS_MC}"><mc:Choice xmlns:a14="{NS_A14}" Requires="a14">'
+        f"<xdr:twoCellAnchor><xdr:from>{_xdr(*p.start)}</xdr:from><xdr:to>{_xdr(*p.end)}</xdr:to>"
+        '<xdr:sp macro="" textlink=""><xdr:nvSpPr>'
+        f'<xdr:cNvPr id="{p.sid}" name="{_esc(p.name)}"{descr} hidden="1"><a:extLst>'
+        f'<a:ext uri="{COMPAT_EXT}"><a14:compatExt spid="_x0000_s{p.sid}"/></a:ext>'
+        "</a:extLst></xdr:cNvPr><xdr:cNvSpPr/></xdr:nvSpPr>"
+        '<xdr:spPr bwMode="auto"><a:xfrm><a:off x="0" y="0"/><a:ext cx="0" cy="0"/></a:xfrm>'
+        '<a:prstGeom prst="rect"><a:avLst/></a:prstGeom><a:noFill/>'
+        '<a:ln w="9525"><a:miter lim="800000"/><a:headEnd/><a:tailEnd/></a:ln></xdr:spPr>'
+        "</xdr:sp><xdr:clientData/></xdr:twoCellAnchor></mc:Choice><mc:Fallback/>"
+        "</mc:AlternateContent>"
+    )
 
 
 # -- package plumbing ---------------------------------------------------------------------------
@@ -386,6 +518,20 @@ class _Grid:
     def y(self, row: int) -> int:
         return sum(self.rows.get(i, self.row_px) for i in range(row))
 
+    def col_at(self, x: int) -> tuple[int, int]:
+        """(column, pixels into it) of the point x pixels from the sheet's left edge."""
+        col = 0
+        while self.x(col + 1) <= x:
+            col += 1
+        return col, x - self.x(col)
+
+    def row_at(self, y: int) -> tuple[int, int]:
+        """(row, pixels into it) of the point y pixels from the sheet's top edge."""
+        row = 0
+        while self.y(row + 1) <= y:
+            row += 1
+        return row, y - self.y(row)
+
 
 def _col_px(width: float) -> int:
     """Pixels of a stored <col width> (characters of Calibri 11, max digit width 7 px)."""
@@ -459,9 +605,10 @@ def _link(c: ScrollBar) -> str:
     return f"{sheet}!${col}${row}"
 
 
-def _xdr(col: int, row: int) -> str:
-    return (f"<xdr:col>{col}</xdr:col><xdr:colOff>0</xdr:colOff>"
-            f"<xdr:row>{row}</xdr:row><xdr:rowOff>0</xdr:rowOff>")
+def _xdr(col: int, col_px: int, row: int, row_px: int) -> str:
+    """A DrawingML cell corner: column and row, offsets in EMU."""
+    return (f"<xdr:col>{col}</xdr:col><xdr:colOff>{col_px * EMU_PER_PX}</xdr:colOff>"
+            f"<xdr:row>{row}</xdr:row><xdr:rowOff>{row_px * EMU_PER_PX}</xdr:rowOff>")
 
 
 def _attr(tag: str, name: str) -> str | None:

@@ -79,14 +79,18 @@ VBA_SOURCE = TEMPLATES / "vba" / "Animation.bas"
 
 
 def package(sheets: list[Sheet], macros: bool = False) -> bytes:
-    """The .xlsx bytes of `sheets` (.xlsm with `macros`): XlsxWriter's package plus the scroll
-    bars it cannot write; in the .xlsm every bar also runs the macro that resets the animation."""
+    """The .xlsx bytes of `sheets` (.xlsm with `macros`): XlsxWriter's package plus the form
+    controls it cannot write as Excel 2010+ stores them; in the .xlsm the Animation button, and
+    every scroll bar runs the macro that resets the animation."""
     buf = io.BytesIO()
     write(sheets, buf, macros)
-    bars = [bar for sheet in sheets for bar in sheet.data.get("scroll_bars", ())]
+    found: list[controls.Control] = [bar for sheet in sheets for bar in sheet.data.get("scroll_bars", ())]
     if macros:
-        bars = [replace(bar, macro=BUTTON["on_scroll"]) for bar in bars]
-    return controls.add_scroll_bars(buf.getvalue(), bars) if bars else buf.getvalue()
+        found = [replace(bar, macro=BUTTON["on_scroll"]) for bar in found]
+        found.append(controls.Button(BUTTON["sheet"], BUTTON["cell"], BUTTON["caption"],
+                                     BUTTON["macro"], BUTTON["width"], BUTTON["height"],
+                                     f"{BUTTON['caption']} button"))
+    return controls.add_controls(buf.getvalue(), found) if found else buf.getvalue()
 
 
 def animation_macro(sheets: list[Sheet]) -> str:
@@ -107,8 +111,8 @@ def animation_macro(sheets: list[Sheet]) -> str:
 
 
 def write(sheets: list[Sheet], target, macros: bool = False) -> None:
-    """Write `sheets` with XlsxWriter to a path or a binary file object (no scroll bars); with
-    `macros`, the VBA project and the Animation button too."""
+    """Write `sheets` with XlsxWriter to a path or a binary file object (no form controls:
+    package() adds them); with `macros`, the VBA project too."""
     wb = xlsxwriter.Workbook(target, {"in_memory": True})
     if macros:
         modules = {"Animation": animation_macro(sheets)}
@@ -123,9 +127,6 @@ def write(sheets: list[Sheet], target, macros: bool = False) -> None:
         ws = wb.add_worksheet(sheet.name, worksheet_class=_Worksheet)
         if macros:
             ws.set_vba_name(f"Sheet{i + 1}")
-            if sheet.name == BUTTON["sheet"]:
-                ws.insert_button(BUTTON["cell"], {k: BUTTON[k] for k in
-                                                  ("caption", "macro", "width", "height")})
         widths = dict(COLUMN_WIDTHS.get(sheet.name, {}))
         for col, width in sheet.data.get("column_widths", {}).items():  # the numbers' own
             widths[col] = max(widths.get(col, DEFAULT_WIDTH), width)
