@@ -45,7 +45,8 @@ def charts(path: Path) -> dict[str, dict]:
                 axes.append({k: float(sc.find(f"c:{k}", NS).get("val")) for k in ("min", "max")
                              if sc.find(f"c:{k}", NS) is not None})
             lay = root.find("c:chart/c:plotArea/c:layout/c:manualLayout", NS)
-            layout = {k: float(lay.find(f"c:{k}", NS).get("val")) for k in ("x", "y", "w", "h")} if lay is not None else None
+            layout = None if lay is None else {
+                k: float(lay.find(f"c:{k}", NS).get("val")) for k in ("x", "y", "w", "h")}
             out[title] = dict(series=series, axes=axes, size_emu=sizes.get(n), plot_layout=layout,
                               anchor=_anchors(z).get(n))
     return out
@@ -90,7 +91,9 @@ def _sizes(z) -> dict[str, tuple[int, int]]:
     """chart part -> (width, height) in EMU from its two-cell anchor, over default-size cells."""
     out = {}
     for chart, fr, to in _chart_anchors(z):
-        cx = (_g(to, "col") - _g(fr, "col")) * DEFAULT_COL_PX * EMU_PER_PX + _g(to, "colOff") - _g(fr, "colOff")
-        cy = (_g(to, "row") - _g(fr, "row")) * DEFAULT_ROW_PX * EMU_PER_PX + _g(to, "rowOff") - _g(fr, "rowOff")
+        cx = ((_g(to, "col") - _g(fr, "col")) * DEFAULT_COL_PX * EMU_PER_PX
+              + _g(to, "colOff") - _g(fr, "colOff"))
+        cy = ((_g(to, "row") - _g(fr, "row")) * DEFAULT_ROW_PX * EMU_PER_PX
+              + _g(to, "rowOff") - _g(fr, "rowOff"))
         out[chart] = (cx, cy)
     return out

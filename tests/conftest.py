@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import formulas
 import pytest
-
 from workbooks import build
 
 

@@ -10,7 +10,8 @@ derived constant (α, q, ω0²) is one exact fraction rounded once.  With
     C(t) = cosh(√q t),   S(t) = sinh(√q t) / √q      (entire functions of q t²)
 
 the solution is ``u = e^(−αt) [u0 C + (α u0 + v0) S]`` and
-``v = e^(−αt) [v0 C − (ω0² u0 + α v0) S]`` in every regime.  C and S use cos/sin of √(−q) t for q < 0 and are 1 and t for q = 0; mpmath's
+``v = e^(−αt) [v0 C − (ω0² u0 + α v0) S]`` in every regime.  C and S use cos/sin of √(−q) t
+for q < 0 and are 1 and t for q = 0; mpmath's
 sin and sinh keep their relative precision for tiny arguments, so sinh(x)/x near critical damping
 cancels nothing.  For q > 0 and √q t > 1, where C and S grow like e^(√q t) and the bracket
 cancels down to the decaying answer, the two decaying modes e^(r± t), r± = −α ± √q, are summed

@@ -118,7 +118,7 @@ class CellError(str):
 class SpreadsheetProgramError(RuntimeError):
     """A spreadsheet program failed, timed out, complained, or wrote no output."""
 
-    def __init__(self, message: str, run: "ProgramRun | None" = None):
+    def __init__(self, message: str, run: ProgramRun | None = None):
         if run is not None:
             message += (f"\n  command: {' '.join(run.command)}\n  exit status: {run.returncode}"
                         f"\n  stdout: {run.stdout.strip()!r}\n  stderr: {run.stderr.strip()!r}")
@@ -170,7 +170,8 @@ def run_in_group(cmd: list[str], timeout: float, **kw) -> tuple[int, str, str]:
         except ProcessLookupError:
             pass
         proc.communicate()
-        raise SpreadsheetProgramError(f"timed out after {timeout} s: {' '.join(map(str, cmd[:3]))}")
+        raise SpreadsheetProgramError(
+            f"timed out after {timeout} s: {' '.join(map(str, cmd[:3]))}") from None
     return proc.returncode, out.decode(errors="replace"), err.decode(errors="replace")
 
 
@@ -200,7 +201,7 @@ def uno_python() -> str:
     return candidate
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _imports_uno(python: str) -> bool:
     if not os.access(python, os.X_OK):
         return False

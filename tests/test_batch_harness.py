@@ -9,14 +9,13 @@ import math
 import random
 from pathlib import Path
 
+import exact
 import mpmath
 import numpy as np
 import pytest
 import xlsxwriter
-from scipy.integrate import solve_ivp
-
-import exact
 from batch import LAST_BATCH, LoadFailure, gnumeric_batch, libreoffice_batch
+from scipy.integrate import solve_ivp
 from spreadsheets import CellError, SpreadsheetProgramError, cell
 
 ODD_SHEET = "Ü's (3)"  # quoting in the error-code formulas

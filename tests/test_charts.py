@@ -5,10 +5,10 @@ import math
 
 import numpy as np
 import pytest
-
 from cases import CASES, FIG2
 from charts_xml import charts
 from workbooks import build, cached
+
 from xlbuild import model
 from xlbuild.cli import main
 from xlbuild.layout import MASS_SPRING as L

@@ -7,8 +7,8 @@ import subprocess
 import sys
 
 import pytest
-
 from workbooks import cached
+
 from xlbuild.cli import _axis, main
 from xlbuild.layout import MASS_SPRING as L
 from xlbuild.params import ParameterError, Params, check

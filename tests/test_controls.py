@@ -21,13 +21,13 @@ from xml.etree import ElementTree as ET
 import openpyxl
 import pytest
 import xlsxwriter
-
 from opc_check import check_package
+
 from xlbuild.controls import Button, ScrollBar, add_controls
 
 HERE = Path(__file__).resolve().parent
 SYSTEM_PYTHON = "/usr/bin/python3"
-V, O, X = ("{urn:schemas-microsoft-com:vml}", "{urn:schemas-microsoft-com:office:office}",
+V, O, X = ("{urn:schemas-microsoft-com:vml}", "{urn:schemas-microsoft-com:office:office}",  # noqa: E741
            "{urn:schemas-microsoft-com:office:excel}")
 MAIN = "{http://schemas.openxmlformats.org/spreadsheetml/2006/main}"
 R = "{http://schemas.openxmlformats.org/officeDocument/2006/relationships}"

@@ -37,8 +37,8 @@ A = "http://schemas.openxmlformats.org/drawingml/2006/main"
 A14 = "http://schemas.microsoft.com/office/drawing/2010/main"
 PKG_REL = "http://schemas.openxmlformats.org/package/2006/relationships"
 CT = "http://schemas.openxmlformats.org/package/2006/content-types"
-V, O, X = "urn:schemas-microsoft-com:vml", "urn:schemas-microsoft-com:office:office", \
-    "urn:schemas-microsoft-com:office:excel"
+V, O, X = ("urn:schemas-microsoft-com:vml", "urn:schemas-microsoft-com:office:office",  # noqa: E741
+           "urn:schemas-microsoft-com:office:excel")
 CTRL_PROP_TYPE = "application/vnd.ms-excel.controlproperties+xml"
 COMPAT_EXT = "{63B3BB69-23CF-44E3-9099-C40C66FF867C}"
 # Requires="p" names a prefix that must be in scope with this namespace (ECMA-376 Part 3).
@@ -130,7 +130,7 @@ class Book:
         self._xml: dict[str, Xml] = {}
 
     @classmethod
-    def read(cls, path: Path) -> "Book":
+    def read(cls, path: Path) -> Book:
         with zipfile.ZipFile(path) as z:
             return cls({n: z.read(n) for n in z.namelist()}, path.suffix.lower())
 

@@ -12,9 +12,9 @@ import math
 import formulas
 import numpy as np
 import pytest
-
 from cases import CASES
 from workbooks import build, cached, column_scales, formulas_of, recalculate
+
 from xlbuild import model
 from xlbuild.layout import MASS_SPRING as L
 

@@ -15,15 +15,27 @@ import zlib
 from pathlib import Path
 
 import pytest
-import xlsxwriter
-
 import spreadsheets as ss
+import xlsxwriter
 from opc_check import check_package
-from spreadsheets import (GNUMERIC_RELATIVE_PRECISION, LO_CSV_ABSOLUTE_PRECISION,
-                          LO_CSV_RELATIVE_PRECISION, RENDER_DIR, CellError, SpreadsheetProgramError,
-                          cell, count_colour_pixels, count_non_white, gnumeric_values, is_blank,
-                          libreoffice_values, render_png, require_programs, split_csv,
-                          uno_python)
+from spreadsheets import (
+    GNUMERIC_RELATIVE_PRECISION,
+    LO_CSV_ABSOLUTE_PRECISION,
+    LO_CSV_RELATIVE_PRECISION,
+    RENDER_DIR,
+    CellError,
+    SpreadsheetProgramError,
+    cell,
+    count_colour_pixels,
+    count_non_white,
+    gnumeric_values,
+    is_blank,
+    libreoffice_values,
+    render_png,
+    require_programs,
+    split_csv,
+    uno_python,
+)
 
 SHEETS = ["First", "Second Sheet", "Üñí (3)", "Empty"]
 BLUE, ORANGE = (0, 0, 255), (255, 128, 0)

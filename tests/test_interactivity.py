@@ -25,10 +25,19 @@ import numpy as np
 import openpyxl
 import pytest
 from oletools.olevba import VBA_Parser
-
 from opc_check import check_package
-from spreadsheets import (LAST_RUN, RENDER_DIR, gnumeric_values, read_png, render_png, run_in_group,
-                          processes_mentioning, require_programs, uno_python)
+from spreadsheets import (
+    LAST_RUN,
+    RENDER_DIR,
+    gnumeric_values,
+    processes_mentioning,
+    read_png,
+    render_png,
+    require_programs,
+    run_in_group,
+    uno_python,
+)
+
 from xlbuild import model, workbook
 from xlbuild.params import Params
 

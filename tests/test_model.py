@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from cases import CASES, REGIMES
 from scipy.integrate import solve_ivp
 
-from cases import CASES, REGIMES
 from xlbuild import model
 
 

@@ -22,15 +22,15 @@ import shutil
 import subprocess
 import sys
 import zipfile
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
-from typing import Callable
 
 import pytest
-from openxml_audit import FileFormat, OpenXmlValidator
-
 from cases import CASES
-from test_excel_form import SHEETS, X, Book, q, read_sheet
+from openxml_audit import FileFormat, OpenXmlValidator
+from test_excel_form import SHEETS, Book, X, q, read_sheet
+
 from xlbuild.params import Params
 from xlbuild.workbook import save
 

@@ -6,8 +6,8 @@ import tomllib
 from pathlib import Path
 
 import pytest
-
 from workbooks import build, cached, recalculate
+
 from xlbuild import model
 from xlbuild.layout import MASS_SPRING as L
 

@@ -8,12 +8,20 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from cases import CASES
 from opc_check import check_package
-from spreadsheets import (RENDER_DIR, CellError, count_colour_pixels, gnumeric_values, is_blank,
-                          libreoffice_values, render_png, require_programs)
+from spreadsheets import (
+    RENDER_DIR,
+    CellError,
+    count_colour_pixels,
+    gnumeric_values,
+    is_blank,
+    libreoffice_values,
+    render_png,
+    require_programs,
+)
 from workbooks import build, cached, column_scales, formulas_of
+
 from xlbuild import model
 from xlbuild.charts import BLUE, ORANGE
 from xlbuild.layout import MASS_SPRING as L

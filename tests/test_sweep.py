@@ -8,13 +8,13 @@ for a subset, by `formulas`, and read as stored. In each:
 
 - no cell holds an error but the deliberate #N/A gaps of the animation columns;
 - t, u(t), v(t), the energies, ω and α are within 1e-9 of their column's scale of the exact
-  solution (ω of ω₀ = √(k/m), the scale it ranges over: near critical damping ω = √(4mk − c²)/2m
-  is ill-conditioned, one unit of the last place of m·k moves it by ε·4mk/|c² − 4mk|, so no
-  double-precision program can do better; the table, which is well-conditioned there, is
-  checked at 1e-9 regardless), tests/exact.py (mpmath, 50 digits, shares no code with xlbuild/model.py). u and v are
-  compared at the time each program's own t column holds: the t column is checked against n·Δt
-  on its own, and a phase error of ω·δt would otherwise charge the time column's last-bit
-  rounding to the motion;
+  solution, tests/exact.py (mpmath, 50 digits, shares no code with xlbuild/model.py). ω is
+  measured on ω₀ = √(k/m), the scale it ranges over: near critical damping ω = √(4mk − c²)/2m is
+  ill-conditioned, one unit of the last place of m·k moves it by ε·4mk/|c² − 4mk|, so no
+  double-precision program can do better; the table, which is well-conditioned there, is checked
+  at 1e-9 regardless. u and v are compared at the time each program's own t column holds: the t
+  column is checked against n·Δt on its own, and a phase error of ω·δt would otherwise charge the
+  time column's last-bit rounding to the motion;
 - the regime label is the exact one (c² − 4mk's exact sign; critically damped within the band
   |c² − 4mk| ≤ 1e-12·4mk, where double and extended precision disagree on the sign);
 - every cell equals the value cached in the file.
@@ -28,15 +28,15 @@ from concurrent.futures import ThreadPoolExecutor
 from fractions import Fraction
 from pathlib import Path
 
+import exact
 import formulas
 import numpy as np
 import pytest
-
-import exact
 from batch import gnumeric_batch, libreoffice_batch
 from spreadsheets import CellError, cell, parse_ref, require_programs, stored_values
 from sweep_cases import REPRODUCERS, SWEEP
 from workbooks import recalculate
+
 from xlbuild.layout import MASS_SPRING as MS
 from xlbuild.layout import SHEETS
 from xlbuild.params import Params
@@ -321,7 +321,7 @@ def _rows(cells: dict[str, object]) -> list[list]:
     for ref, v in cells.items():
         if isinstance(v, formulas.functions.XlError) or str(v).startswith("#"):
             v = CellError(str(v))
-        elif isinstance(v, (np.floating, np.integer)) or isinstance(v, (int, float)) and not isinstance(v, bool):
+        elif isinstance(v, (np.floating, np.integer, int, float)) and not isinstance(v, bool):
             v = float(v)
         elif isinstance(v, str) and v == "":
             v = None

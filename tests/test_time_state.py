@@ -18,9 +18,9 @@ from pathlib import Path
 import numpy as np
 import openpyxl
 import pytest
-
 import spreadsheets as ss
 from workbooks import build, formulas_of, recalculate
+
 from xlbuild import model
 from xlbuild.charts import BLUE, ORANGE
 from xlbuild.layout import SHEETS

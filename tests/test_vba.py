@@ -26,10 +26,11 @@ import olefile
 import pytest
 import xlsxwriter
 from oletools.olevba import VBA_Parser, copytoken_help, decompress_stream
-
+from ovba import decompress
 from spreadsheets import run_in_group
+
 from xlbuild import vba
-from xlbuild.vba import build_vba_project, compress, decompress
+from xlbuild.vba import build_vba_project, compress
 
 ROOT = Path(__file__).resolve().parent.parent
 ANIMATION_BAS = ROOT / "templates" / "vba" / "Animation.bas"
@@ -240,7 +241,6 @@ def test_project_stream(project_bin):
     for key, data in expected.items():
         value = fields[key].strip('"')
         assert value == value.upper()
-        assert vba._decrypt(value) == (proj_key, data), key
         assert _spec_decrypt(bytes.fromhex(value)) == (proj_key, data), key
     assert lines[11:] == [
         "", "[Host Extender Info]",

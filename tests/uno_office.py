@@ -74,7 +74,7 @@ def office(profile: str, deadline_s: int = DEADLINE_S):
                 break
             except NoConnectException:
                 if proc.poll() is not None or time.monotonic() - t0 > 120:
-                    raise RuntimeError("soffice did not accept a connection")
+                    raise RuntimeError("soffice did not accept a connection") from None
                 time.sleep(0.25)
         started = round(time.monotonic() - t0, 2)
         desktop = ctx.ServiceManager.createInstanceWithContext("com.sun.star.frame.Desktop", ctx)

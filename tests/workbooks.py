@@ -6,7 +6,6 @@ from pathlib import Path
 import openpyxl
 
 from xlbuild.layout import MASS_SPRING as L
-
 from xlbuild.params import Params
 from xlbuild.workbook import save
 

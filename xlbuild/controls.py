@@ -242,9 +242,9 @@ def _merge_vml(vml: str, controls: list[Control], grid, blocks: set) -> tuple[st
     new_own = sorted(own | {(i - 1) // 1024 for i in ids})
     if not own:
         vml = re.sub(r"(<xml\b[^>]*>)", r'\1<o:shapelayout v:ext="edit"><o:idmap v:ext="edit" '
-                     'data="%s"/></o:shapelayout>' % ",".join(map(str, new_own)), vml, count=1)
+                     'data="{}"/></o:shapelayout>'.format(",".join(map(str, new_own))), vml, count=1)
     elif new_own != sorted(own):
-        vml = re.sub(r'(<o:idmap\b[^>]*\bdata=")[^"]*"', r'\g<1>%s"' % ",".join(map(str, new_own)),
+        vml = re.sub(r'(<o:idmap\b[^>]*\bdata=")[^"]*"', r'\g<1>{}"'.format(",".join(map(str, new_own))),
                      vml, count=1)
     has_type = any(el.get("id") == "_x0000_t201" for el in root.iter(f"{{{NS_V}}}shapetype"))
     z = sum(1 for _ in root.iter(f"{{{NS_V}}}shape"))
@@ -425,7 +425,7 @@ def _add_rel(parts: dict, part: str, rel_type: str, target_part: str) -> str:
     """Add a relationship from ``part`` to ``target_part``; return its new, unused rId."""
     name = _rels_name(part)
     ids = set(_rels(parts, part))
-    rid = "rId%d" % (1 + max((int(i[3:]) for i in ids if re.fullmatch(r"rId\d+", i)), default=0))
+    rid = f"rId{1 + max((int(i[3:]) for i in ids if re.fullmatch(r'rId[0-9]+', i)), default=0)}"
     target = posixpath.relpath(target_part, posixpath.dirname(part) or ".")
     rel = f'<Relationship Id="{rid}" Type="{rel_type}" Target="{target}"/>'
     xml = parts.get(name, b'<?xml version="1.0" encoding="UTF-8" standalone="yes"?>\n'

@@ -8,12 +8,12 @@ from __future__ import annotations
 import re
 import tomllib
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 from .params import TEMPLATES
 
 
-@lru_cache(maxsize=None)
+@cache
 def split_cell(cell: str) -> tuple[str, int]:
     """'C4' -> ('C', 4)."""
     m = re.fullmatch(r"\$?([A-Z]+)\$?(\d+)", cell)
@@ -22,7 +22,7 @@ def split_cell(cell: str) -> tuple[str, int]:
     return m.group(1), int(m.group(2))
 
 
-@lru_cache(maxsize=None)
+@cache
 def absolute(cell: str) -> str:
     """'C4' -> '$C$4'."""
     col, row = split_cell(cell)

@@ -185,8 +185,8 @@ def spring(u: float, L0: float = 6.0, S: float = 1.5, N: int = 20) -> Spring:
     """Geometry of the spring whose free end is displaced by u.
 
     Ls = (L0 − u) − 3·L0/20, Sy = Ls/(N+1), θ = asin(Sy/S), Sx = S·cos θ (θ clamped to ±π/2 when
-    |Sy| > S, so a displacement beyond the drawable range draws a straight spring, not an error). Vertex 0 is the mass
-    at (0, u), vertex 1 (0, L0/10 + u), vertices 2..N+2 zig-zag at x = ±Sx/2, Sy apart,
+    |Sy| > S, so a displacement beyond the drawable range draws a straight spring, not an error).
+    Vertex 0 is the mass at (0, u), vertex 1 (0, L0/10 + u), vertices 2..N+2 zig-zag at x = ±Sx/2, Sy apart,
     vertex N+3 (0, 0.95·L0) and vertex N+4 (0, L0), the fixed end.
     """
     Ls = (L0 - u) - 3 * L0 / 20

@@ -27,7 +27,7 @@ from __future__ import annotations
 import re
 import struct
 
-__all__ = ["build_vba_project", "compress", "decompress", "module_source"]
+__all__ = ["build_vba_project", "compress", "module_source"]
 
 # ---------------------------------------------------------------------------
 # Constants
@@ -186,60 +186,6 @@ def compress(data: bytes) -> bytes:
     return bytes(out)
 
 
-def decompress(container: bytes) -> bytes:
-    """Decompress an [MS-OVBA] 2.4.1 CompressedContainer (2.4.1.3.1)."""
-    container = bytes(container)
-    if not container or container[0] != 0x01:
-        raise ValueError("not a compressed container (signature byte 0x01)")
-    out = bytearray()
-    pos = 1
-    n = len(container)
-    while pos < n:
-        if pos + 2 > n:
-            raise ValueError("truncated chunk header")
-        (header,) = struct.unpack_from("<H", container, pos)
-        size = (header & 0x0FFF) + 3
-        if (header >> 12) & 0x7 != 0b011:
-            raise ValueError("bad chunk signature")
-        chunk_end = min(pos + size, n)
-        pos += 2
-        if not header & 0x8000:  # raw chunk: 4096 bytes as they are
-            if size != _CHUNK + 2 or pos + _CHUNK > n:
-                raise ValueError("bad raw chunk")
-            out += container[pos:pos + _CHUNK]
-            pos += _CHUNK
-            continue
-        chunk_start = len(out)
-        while pos < chunk_end:
-            flags = container[pos]
-            pos += 1
-            for bit in range(8):
-                if pos >= chunk_end:
-                    break
-                if not (flags >> bit) & 1:
-                    out.append(container[pos])
-                    pos += 1
-                    continue
-                if pos + 2 > chunk_end:
-                    raise ValueError("truncated copy token")
-                (token,) = struct.unpack_from("<H", container, pos)
-                pos += 2
-                difference = len(out) - chunk_start
-                if difference < 1:
-                    raise ValueError("copy token at the start of a chunk")
-                bit_count, _ = _copy_token_help(difference)
-                length = (token & (0xFFFF >> bit_count)) + 3
-                offset = (token >> (16 - bit_count)) + 1
-                if offset > difference:
-                    raise ValueError("copy token reaches before its chunk")
-                source = len(out) - offset
-                for i in range(length):  # byte by byte: copies may overlap
-                    out.append(out[source + i])
-        if len(out) - chunk_start > _CHUNK:
-            raise ValueError("chunk decompresses to more than 4096 bytes")
-    return bytes(out)
-
-
 # ---------------------------------------------------------------------------
 # [MS-OVBA] 2.4.3 Data encryption (obfuscation of CMG, DPB, GC)
 # ---------------------------------------------------------------------------
@@ -262,27 +208,6 @@ def _encrypt(data: bytes, seed: int, project_id: str = PROJECT_ID) -> str:
         out.append(byte_enc)
         encrypted2, encrypted1, unencrypted1 = encrypted1, byte_enc, byte
     return out.hex().upper()
-
-
-def _decrypt(text: str) -> tuple[int, bytes]:
-    """[MS-OVBA] 2.4.3.3: returns ``(proj_key, data)``."""
-    enc = bytes.fromhex(text)
-    seed, version_enc, proj_key_enc = enc[0], enc[1], enc[2]
-    if seed ^ version_enc != 2:
-        raise ValueError("bad encryption version")
-    proj_key = seed ^ proj_key_enc
-    unencrypted1, encrypted1, encrypted2 = proj_key, proj_key_enc, version_enc
-    plain = bytearray()
-    for byte_enc in enc[3:]:
-        byte = byte_enc ^ ((encrypted2 + unencrypted1) & 0xFF)
-        plain.append(byte)
-        encrypted2, encrypted1, unencrypted1 = encrypted1, byte_enc, byte
-    plain = plain[(seed & 6) // 2:]
-    (length,) = struct.unpack_from("<I", plain)
-    data = bytes(plain[4:])
-    if len(data) != length:
-        raise ValueError("bad encrypted data length")
-    return proj_key, data
 
 
 # ---------------------------------------------------------------------------
@@ -441,7 +366,7 @@ _NOSTREAM = 0xFFFFFFFF
 
 class _Entry:
     def __init__(self, name: str, kind: int, data: bytes = b"",
-                 children: list["_Entry"] | None = None):
+                 children: list[_Entry] | None = None):
         if len(name) > 31:
             raise ValueError(f"compound file name too long: {name!r}")
         self.name = name

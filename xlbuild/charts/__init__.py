@@ -29,7 +29,7 @@ class Axes:
     u_max: float | None = None
     v_max: float | None = None
 
-    def resolve(self, p, t_end: float) -> "Axes":
+    def resolve(self, p, t_end: float) -> Axes:
         """Fill the automatic bounds from parameters `p` and the last time `t_end`."""
         u_bound, v_bound = model.energy_bounds(p.m, p.k, p.u0, p.v0)
         return Axes(

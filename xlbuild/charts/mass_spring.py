@@ -12,8 +12,7 @@ import math
 import numpy as np
 
 from ..layout import MASS_SPRING as L
-from . import (BLUE, GREY, ORANGE, Axes, axis, line_series, nice_bound, symmetric_bound,
-               tick_step)
+from . import BLUE, GREY, ORANGE, Axes, axis, line_series, nice_bound, symmetric_bound, tick_step
 
 SHEET = L.name
 ANCHOR = "U2"  # right of every paper cell and of the beyond-the-paper blocks (Q:S)

@@ -224,6 +224,6 @@ def build(p: Params) -> Sheet:
     widths = {cols[n]: max(len(f"{x:.2f}") for x in (np.min(a), np.max(a))) + 1.5
               for n, a in shown.items()}
     anim = [tab.span(n) for n in ("anim_u", "anim_state_u", "anim_state_v")]
-    sh.data.update(params=p, warning=warning, column_widths=widths, t=t, u=u, v=v, energy=(ek, ep, energy), now=now, flag=flag,
-                   spring=s, na_ranges=anim)
+    sh.data.update(params=p, warning=warning, column_widths=widths, t=t, u=u, v=v,
+                   energy=(ek, ep, energy), now=now, flag=flag, spring=s, na_ranges=anim)
     return sh

@@ -18,7 +18,7 @@ What a student reads, cell by cell (addresses from templates/layout.toml):
 
 Every formula carries the value NumPy computes for it. MMULT results are array formulas: the
 sheet lists them in ``data["arrays"]`` with the value of every cell of the block (XlsxWriter
-caches only the top-left one), and charts/time_state.py writes them (see ArrayFormula).
+caches only the top-left one), and workbook.py writes them (see ArrayFormula).
 """
 from __future__ import annotations
 
@@ -27,10 +27,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import model, sliders
 from ..charts import nice_bound
 from ..layout import MASS_SPRING as MS
 from ..layout import SHEETS, absolute, split_cell
-from .. import model, sliders
 from ..params import Params
 from . import Cell, Sheet, col_index, col_name
 
@@ -52,7 +52,7 @@ class ArrayFormula:
     first: str
     formula: str  # '{=MMULT(…)}', braces included, as XlsxWriter's write_array_formula takes it
     values: np.ndarray  # 2-D: the cached value of each cell of the block
-    style: str  # a key of charts.time_state.ARRAY_STYLES
+    style: str  # a key of workbook.STYLES
 
     @property
     def span(self) -> str:
