@@ -32,6 +32,8 @@ from dataclasses import dataclass
 from xml.etree import ElementTree as ET
 from xml.sax.saxutils import escape
 
+from . import address
+
 __all__ = ["Button", "ScrollBar", "add_controls"]
 
 NS_MAIN = "http://schemas.openxmlformats.org/spreadsheetml/2006/main"
@@ -60,7 +62,6 @@ VALUE_LIMIT = 30000  # Excel's range for Min/Max/Val/Inc/Page
 DX = 22  # scroll bar arrow width in px, Excel's default
 EMU_PER_PX = 9525  # at 96 dpi
 
-_CELL = re.compile(r"^\$?([A-Z]{1,3})\$?([1-9][0-9]*)$")
 _SHAPE_ID = re.compile(r"^_x0000_s([0-9]+)$")
 # A start, end or empty tag, with quoted attribute values (which may contain '>').
 _TAG = re.compile(r"""<(/?)([A-Za-z_][\w.:-]*)"""
@@ -104,7 +105,7 @@ class ScrollBar:
 
     def __post_init__(self) -> None:
         _cells(self.anchor)
-        if not _CELL.match(self.link.upper()):
+        if not address.is_cell(self.link.upper()):
             raise ValueError(f"link must be one cell like 'T4', got {self.link!r}")
         for field in ("min", "max", "inc", "page", "value"):
             v = getattr(self, field)
@@ -130,7 +131,7 @@ class Button:
     name: str = ""
 
     def __post_init__(self) -> None:
-        if not _CELL.match(self.cell.upper()):
+        if not address.is_cell(self.cell.upper()):
             raise ValueError(f"cell must be one cell like 'K7', got {self.cell!r}")
         if not self.macro or self.width < 1 or self.height < 1:
             raise ValueError("a button needs a macro and a positive size")
@@ -581,23 +582,21 @@ def _normalise_vml(root: ET.Element) -> str:
 def _cells(ref: str) -> tuple[tuple[int, int], tuple[int, int]]:
     """'D4:G4' -> ((3, 3), (6, 3)): zero-based (col, row) of the top-left and bottom-right."""
     ends = ref.upper().split(":")
-    if len(ends) > 2 or not all(_CELL.match(e) for e in ends):
+    if len(ends) > 2 or not all(address.is_cell(e) for e in ends):
         raise ValueError(f"anchor must be a range like 'D4:G4', got {ref!r}")
     a, b = (_cell(e) for e in (ends if len(ends) == 2 else ends * 2))
     return (min(a[0], b[0]), min(a[1], b[1])), (max(a[0], b[0]), max(a[1], b[1]))
 
 
 def _cell(ref: str) -> tuple[int, int]:
-    letters, digits = _CELL.match(ref).groups()
-    col = 0
-    for ch in letters:
-        col = col * 26 + ord(ch) - 64
-    return col - 1, int(digits) - 1
+    """'D4' -> (3, 3): zero-based (col, row), the order of VML and DrawingML anchors."""
+    row, col = address.rc(ref)
+    return col, row
 
 
 def _link(c: ScrollBar) -> str:
     """The linked cell as Excel writes a formula reference: ``MassSpring!$T$4``."""
-    col, row = _CELL.match(c.link.upper()).groups()
+    col, row = address.split(c.link.upper())
     sheet = c.sheet
     if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_.]*", sheet) or re.fullmatch(
             r"(?i)[A-Z]{1,3}[0-9]+|R[0-9]*C[0-9]*|R|C|TRUE|FALSE", sheet):

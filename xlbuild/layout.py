@@ -5,28 +5,11 @@ The layout knows cells, not physics: sheet modules ask it for an address by name
 """
 from __future__ import annotations
 
-import re
 import tomllib
 from dataclasses import dataclass
-from functools import cache
 
+from .address import absolute
 from .params import TEMPLATES
-
-
-@cache
-def split_cell(cell: str) -> tuple[str, int]:
-    """'C4' -> ('C', 4)."""
-    m = re.fullmatch(r"\$?([A-Z]+)\$?(\d+)", cell)
-    if not m:
-        raise ValueError(f"not a cell address: {cell!r}")
-    return m.group(1), int(m.group(2))
-
-
-@cache
-def absolute(cell: str) -> str:
-    """'C4' -> '$C$4'."""
-    col, row = split_cell(cell)
-    return f"${col}${row}"
 
 
 @dataclass(frozen=True)

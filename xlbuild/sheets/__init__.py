@@ -3,31 +3,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ..layout import split_cell
-
-
-def col_index(col: str) -> int:
-    """'A' -> 0, 'AB' -> 27."""
-    n = 0
-    for ch in col:
-        n = n * 26 + ord(ch) - 64
-    return n - 1
-
-
-def col_name(index: int) -> str:
-    """0 -> 'A', 27 -> 'AB' (the inverse of col_index)."""
-    name = ""
-    index += 1
-    while index:
-        index, r = divmod(index - 1, 26)
-        name = chr(65 + r) + name
-    return name
-
-
-def rc(cell: str) -> tuple[int, int]:
-    """'C4' -> (3, 2), XlsxWriter's zero-based (row, col)."""
-    col, row = split_cell(cell)
-    return row - 1, col_index(col)
+from ..address import col_index, col_name, rc  # noqa: F401  (the sheet modules' helpers)
 
 
 @dataclass(frozen=True, slots=True)

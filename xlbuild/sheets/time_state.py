@@ -28,11 +28,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import model, sliders
+from ..address import absolute, offset
 from ..charts import nice_bound
 from ..layout import MASS_SPRING as MS
-from ..layout import SHEETS, absolute, split_cell
+from ..layout import SHEETS
 from ..params import Params
-from . import Cell, Sheet, col_index, col_name
+from . import Cell, Sheet, col_index
 
 L = SHEETS["time_state"]
 NAME = L.name
@@ -57,12 +58,6 @@ class ArrayFormula:
     @property
     def span(self) -> str:
         return block(self.first, *self.values.shape)
-
-
-def offset(cell: str, rows: int, cols: int) -> str:
-    """The cell `rows` down and `cols` right of `cell`: offset('H2', 2, 2) is 'J4'."""
-    col, row = split_cell(cell)
-    return f"{col_name(col_index(col) + cols)}{row + rows}"
 
 
 def block(first: str, rows: int = 3, cols: int = 3) -> str:
