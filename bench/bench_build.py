@@ -44,7 +44,7 @@ def floor_writer(sheets):
     """The same cells, formulas, cached values, array blocks and formats, written by a bare
     loop (no charts, no scroll bars: those are what a generator adds beyond cells)."""
     cells = [(s.name, [(c.row, c.col, c.content, c.value, c.style) for c in s.cells],
-              s.data.get("arrays", ())) for s in sheets]
+              s.arrays) for s in sheets]
 
     def run():
         wb = xlsxwriter.Workbook(io.BytesIO(), {"in_memory": True})

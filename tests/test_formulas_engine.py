@@ -68,7 +68,7 @@ def _corners():
     light with the strongest damping), with the time bar at t = 0 and at the end."""
     from xlbuild import workbook
 
-    bars = {b.name.split()[0]: b for s in workbook.build() for b in s.data["scroll_bars"]}
+    bars = {b.name.split()[0]: b for s in workbook.build() for b in s.scroll_bars}
     lo = {k: b.min for k, b in bars.items()}
     hi = {k: b.max for k, b in bars.items()}
     mixes = [

@@ -149,7 +149,7 @@ def books(tmp_path_factory):
     bare = tmp / "lesson-no-bars.xlsx"
     with open(bare, "wb") as f:  # the same workbook without its scroll bars
         workbook.write(sheets, f)
-    bars = {sheet.name: list(sheet.data.get("scroll_bars", ())) for sheet in sheets}
+    bars = {sheet.name: list(sheet.scroll_bars) for sheet in sheets}
     return {"dir": tmp, "sheets": sheets, "xlsx": xlsx, "xlsm": xlsm, "bare": bare, "bars": bars}
 
 

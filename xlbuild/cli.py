@@ -118,16 +118,16 @@ def main(argv: list[str] | None = None) -> int:
         output.write_atomic(out, data)
     except OSError as e:
         return _fail(output.cannot_write(out, e.strerror or str(e)))
-    built = sheets[0].data  # what the sheet holds and shows, not what was typed
-    p = built["params"]
+    built = sheets[0]  # what the sheet holds and shows, not what was typed
+    p = built.params
     print(f"{out}: {model.regime(p.m, p.c, p.k)}, ω = {model.omega(p.m, p.c, p.k):.4g} rad/s, "
           f"α = {model.alpha(p.m, p.c):.4g} 1/s")
-    for key in (k for sheet in sheets for k in sheet.data.get("unbarred", ())):
+    for key in (k for sheet in sheets for k in sheet.unbarred):
         print(f"xlbuild: warning: --{key.replace('_', '-')} {getattr(params, key):g} is finer "
               "than its scroll bar's steps: the cell holds it as typed, with no scroll bar",
               file=sys.stderr)
-    if built["warning"]:
-        print(f"xlbuild: warning: {built['warning']} ({_sampling(p)})", file=sys.stderr)
+    if built.warning:
+        print(f"xlbuild: warning: {built.warning} ({_sampling(p)})", file=sys.stderr)
     return 0
 
 

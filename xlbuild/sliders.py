@@ -130,16 +130,16 @@ def plan(sheet_key: str, values: dict[str, float]) -> list[Slider]:
 
 def put(sheet, sheet_key: str, values: dict[str, float]) -> dict[str, Slider]:
     """Write a sheet's helper block (title, a label and a position per bar), list its scroll
-    bars in ``sheet.data["scroll_bars"]``, and return the sliders by key; the parameter cells
+    bars in ``sheet.scroll_bars``, and return the sliders by key; the parameter cells
     themselves are the sheet module's to write, with ``Slider.formula`` and ``Slider.value``.
 
     A value no position can hold (a shifted bar absorbs 1e-200 into its offset) gets no bar:
     it is left out of the result, its cell holds the typed value, and its key is listed in
-    ``sheet.data["unbarred"]`` for the CLI to say so; the other bars keep their rows."""
+    ``sheet.unbarred`` for the CLI to say so; the other bars keep their rows."""
     spec = SPEC[sheet_key]
     plan_ = plan(sheet_key, values)
     kept = [s for s in plan_ if s.holds]
-    sheet.data.setdefault("unbarred", []).extend(s.key for s in plan_ if not s.holds)
+    sheet.unbarred.extend(s.key for s in plan_ if not s.holds)
     sheet.put(spec["title"], f"Scroll-bar positions (0–{LIMIT})", style="label_left")
     if "note" in spec:
         sheet.put(spec["note"], "each bar writes its position here; the yellow cell scales it",
@@ -147,7 +147,7 @@ def put(sheet, sheet_key: str, values: dict[str, float]) -> dict[str, Slider]:
     for s in kept:
         sheet.put(f"{spec['label_col']}{s.helper[len(spec['helper_col']):]}", s.label, style="label")
         sheet.put(s.helper, s.position, style="helper")
-    sheet.data.setdefault("scroll_bars", []).extend(
+    sheet.scroll_bars.extend(
         ScrollBar(sheet.name, s.anchor, s.helper, s.pmin, s.pmax, 1, max(1, (s.pmax - s.pmin) // 20),
                   s.start, True, f"{s.label} scroll bar") for s in kept)
     return {s.key: s for s in kept}

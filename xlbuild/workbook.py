@@ -70,7 +70,7 @@ def build(params: Params | None = None, axes: charts.Axes | None = None) -> list
     """The sheets of the workbook for `params` (the paper's figure 2 by default)."""
     params = params or Params()
     ms = mass_spring.build(params)
-    ms.data["axes"] = axes or charts.Axes()
+    ms.axes = axes or charts.Axes()
     return [ms, time_state.build(params, ms)]
 
 
@@ -84,7 +84,7 @@ def package(sheets: list[Sheet], macros: bool = False) -> bytes:
     every scroll bar runs the macro that resets the animation."""
     buf = io.BytesIO()
     write(sheets, buf, macros)
-    found: list[controls.Control] = [bar for sheet in sheets for bar in sheet.data.get("scroll_bars", ())]
+    found: list[controls.Control] = [bar for sheet in sheets for bar in sheet.scroll_bars]
     if macros:
         found = [replace(bar, macro=BUTTON["on_scroll"]) for bar in found]
         found.append(controls.Button(BUTTON["sheet"], BUTTON["cell"], BUTTON["caption"],
@@ -128,7 +128,7 @@ def write(sheets: list[Sheet], target, macros: bool = False) -> None:
         if macros:
             ws.set_vba_name(f"Sheet{i + 1}")
         widths = dict(COLUMN_WIDTHS.get(sheet.name, {}))
-        for col, width in sheet.data.get("column_widths", {}).items():  # the numbers' own
+        for col, width in sheet.column_widths.items():  # the numbers' own
             widths[col] = max(widths.get(col, DEFAULT_WIDTH), width)
         for col, width in sorted(widths.items()):
             ws.set_column(f"{col}:{col}", width)
@@ -140,9 +140,9 @@ def write(sheets: list[Sheet], target, macros: bool = False) -> None:
                 ws.write_string(cell.row, cell.col, cell.content, fmt)
             else:
                 ws.write_number(cell.row, cell.col, cell.content, fmt)
-        for block in sheet.data.get("arrays", ()):
+        for block in sheet.arrays:
             _write_array(ws, block, formats[block.style])
-        for span in sheet.data.get("na_ranges", ()):
+        for span in sheet.na_ranges:
             ws.conditional_format(span, {"type": "errors", "format": wb.add_format(NA_STYLE)})
         charts.add(wb, ws, sheet)
         ws.print_area(PRINT_AREAS.get(sheet.name, "A1:Z40"))

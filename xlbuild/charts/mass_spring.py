@@ -44,8 +44,8 @@ def add(workbook, worksheet, sheet) -> None:
     """Insert sheet 1's four charts, their axes fixed from the build's parameters."""
     tab = L.tables["table"]
     span = tab.span
-    axes: Axes = sheet.data.get("axes") or Axes()
-    ax = axes.resolve(sheet.data["params"], float(sheet.data["t"][-1]))
+    axes: Axes = sheet.axes or Axes()
+    ax = axes.resolve(sheet.params, float(sheet.t[-1]))
 
     time = _chart(workbook, "Time–displacement")
     time.add_series(line_series(sheet, span("t"), span("u"), BLUE, "u(t)"))
@@ -64,7 +64,7 @@ def add(workbook, worksheet, sheet) -> None:
 
     _spring_chart(workbook, worksheet, sheet)
 
-    ek, ep, total = sheet.data["energy"]
+    total = sheet.energy.total
     energy = _chart(workbook, "Energy", dict(PLOT, height=0.64))  # room for the legend below
     energy.set_legend({"position": "bottom", "font": {"size": 8}})
     for name, col, colour in (("kinetic ½mv²", "kinetic", "#2CA02C"),
@@ -85,7 +85,7 @@ def _spring_chart(workbook, worksheet, sheet) -> None:
     _, _, w, h = PLACES["spring"]
     # the spring and its mass at every time of the table: the mass (vertex 0, drawn about 0.1·L0
     # high) reaches the lowest u, vertex 1 sits L0/10 above the highest, the fixed end is at L0
-    u = sheet.data["u"]
+    u = sheet.u
     low, high = min(0.0, float(np.min(u))), max(0.0, float(np.max(u)))
     y_lo = -nice_bound(-low + 0.1 * L0)
     y_hi = nice_bound(max(1.1 * L0, high + 0.2 * L0))

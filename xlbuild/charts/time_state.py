@@ -25,9 +25,7 @@ GRID_PX = 60  # gridlines at least this many pixels apart
 
 
 def add(workbook, worksheet, sheet) -> None:
-    """Insert the x'y' chart."""
-    if "projection" not in sheet.data:
-        return
+    """Insert the x'y' chart of `sheet`, a sheets.time_state.TimeStateSheet."""
     worksheet.insert_chart(L.cells["chart"], chart(workbook, sheet), {"object_position": 3})
 
 
@@ -41,7 +39,6 @@ def cached(series: dict, xs, ys) -> dict:
 
 def chart(workbook, sheet):
     """The x'y' scatter: curve, animated copy, the three axes; equal scale on both axes."""
-    data = sheet.data
     tab = L.tables["table"]
     span = tab.span
     ch = workbook.add_chart({"type": "scatter", "subtype": "straight"})
@@ -49,7 +46,7 @@ def chart(workbook, sheet):
                   "name_font": {"size": 10, "bold": True}})
     ch.set_legend({"none": True})
 
-    P, A = data["projection"], data["axis_projection"]
+    P, A = sheet.projection, sheet.axis_projection
     ch.add_series(cached(line_series(SHEET, span("x"), span("y"), BLUE, "time-state curve", 1.25),
                          P[:, 0], P[:, 1]))
     # the animated copy is ordinary cells: line_series reads their cached values from the Sheet
@@ -72,7 +69,7 @@ def chart(workbook, sheet):
                                             {"value": f"{name} axis", "font": font}]}
         ch.add_series(series)
 
-    (x_lo, x_hi), (y_lo, y_hi), step, layout = equal_scale_bounds(data)
+    (x_lo, x_hi), (y_lo, y_hi), step, layout = equal_scale_bounds(sheet)
     hidden_line = {"line": {"none": True}}
     ch.set_x_axis(axis("x'", x_lo, x_hi, step, **hidden_line))
     ch.set_y_axis(axis("y'", y_lo, y_hi, step, **hidden_line))
@@ -81,14 +78,14 @@ def chart(workbook, sheet):
     return ch
 
 
-def equal_scale_bounds(data: dict):
+def equal_scale_bounds(sheet):
     """Axis bounds, the common gridline step and the plot-area layout for equal scale.
 
     The bounds are whole multiples of one round step around the curve and the axes drawn; the
     plot area gets the aspect ratio of the two ranges, so a unit is as long on x' as on y'.
     """
-    xs = [*data["projection"][:, 0], *data["axis_projection"][:, 0]]
-    ys = [*data["projection"][:, 1], *data["axis_projection"][:, 1]]
+    xs = [*sheet.projection[:, 0], *sheet.axis_projection[:, 0]]
+    ys = [*sheet.projection[:, 1], *sheet.axis_projection[:, 1]]
     lo_x, hi_x, lo_y, hi_y = min(xs), max(xs), min(ys), max(ys)
     pad = 0.03 * max(hi_x - lo_x, hi_y - lo_y, 1e-300)
     lo_x, hi_x, lo_y, hi_y = lo_x - pad, hi_x + pad, lo_y - pad, hi_y + pad

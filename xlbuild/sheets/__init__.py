@@ -1,7 +1,10 @@
-"""Sheet modules: each turns parameters into cells, a formula text and its cached value apiece."""
+"""Sheet modules: each turns parameters into cells, a formula text and its cached value apiece,
+and returns a typed result (MassSpringSheet, TimeStateSheet) that charts, controls and the
+writer read by attribute: a missing piece is an error, never an empty default."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from dataclasses import fields as dataclass_fields
 
 from ..address import col_index, col_name, rc  # noqa: F401  (the sheet modules' helpers)
 
@@ -23,11 +26,22 @@ class Cell:
 
 @dataclass
 class Sheet:
-    """The cells of one worksheet plus the arrays charts and other sheets need."""
+    """The cells of one worksheet and what the writer adds beside them: scroll bars (and the
+    keys of values no bar can hold), Ctrl-Shift-Enter blocks, ranges whose #N/A is shown grey,
+    and column widths."""
 
     name: str
     cells: list[Cell] = field(default_factory=list)
-    data: dict = field(default_factory=dict)
+    scroll_bars: list = field(default_factory=list)  # controls.ScrollBar, from sliders.put
+    unbarred: list[str] = field(default_factory=list)
+    arrays: list = field(default_factory=list)  # sheets.time_state.ArrayFormula
+    na_ranges: list[str] = field(default_factory=list)
+    column_widths: dict[str, float] = field(default_factory=dict)
+
+    def result(self, cls, **fields):
+        """This sheet's cells and parts as a `cls` (a Sheet subclass) with its own `fields`."""
+        base = {f.name: getattr(self, f.name) for f in dataclass_fields(Sheet)}
+        return cls(**base, **fields)
 
     def values(self, span: str) -> list:
         """The values a range shows, top to bottom then left to right: a formula's cached value,

@@ -7,7 +7,7 @@ eq. 13 verbatim as the under-damped branch and the other regimes branching on c�
 from __future__ import annotations
 
 import math
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -18,6 +18,31 @@ from ..params import Params
 from . import Cell, Sheet, col_index
 
 NA = "#N/A"  # the cached value of NA(): charts leave the point out
+
+
+@dataclass(frozen=True)
+class Energy:
+    """½mv², ½ku² and their total at every row (the beyond-the-paper columns Q:S)."""
+
+    kinetic: np.ndarray
+    potential: np.ndarray
+    total: np.ndarray
+
+
+@dataclass(kw_only=True)
+class MassSpringSheet(Sheet):
+    """Sheet 1 as built: its cells, and what the charts, TimeState and the CLI read of it."""
+
+    params: Params  # the values the sheet holds (a scroll bar's, to its last bit)
+    warning: str | None  # the Δt warning the sheet shows, if any (model.sampling_warning)
+    t: np.ndarray  # the table, as the sheet computes it
+    u: np.ndarray
+    v: np.ndarray
+    energy: Energy
+    now: float  # the current time (C9) and the animation flag (F9)
+    flag: int
+    spring: model.Spring  # the spring at the current time
+    axes: object = None  # charts.Axes, fixed by workbook.build; None: from the parameters
 
 
 def _branches(t: str, velocity: bool) -> str:
@@ -80,7 +105,7 @@ SLIDER_NOTE = ("Move a scroll bar to change m, c, k, u₀, v₀ or the time t; t
                "a yellow cell replaces its scroll bar's formula.")
 
 
-def build(p: Params) -> Sheet:
+def build(p: Params) -> MassSpringSheet:
     """All cells of MassSpring for parameters `p`."""
     sh = Sheet(L.name)
     c = L.cells
@@ -224,6 +249,7 @@ def build(p: Params) -> Sheet:
     widths = {cols[n]: max(len(f"{x:.2f}") for x in (np.min(a), np.max(a))) + 1.5
               for n, a in shown.items()}
     anim = [tab.span(n) for n in ("anim_u", "anim_state_u", "anim_state_v")]
-    sh.data.update(params=p, warning=warning, column_widths=widths, t=t, u=u, v=v,
-                   energy=(ek, ep, energy), now=now, flag=flag, spring=s, na_ranges=anim)
-    return sh
+    sh.column_widths.update(widths)
+    sh.na_ranges.extend(anim)
+    return sh.result(MassSpringSheet, params=p, warning=warning, t=t, u=u, v=v,
+                     energy=Energy(ek, ep, energy), now=now, flag=flag, spring=s)

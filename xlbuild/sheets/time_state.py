@@ -17,7 +17,7 @@ What a student reads, cell by cell (addresses from templates/layout.toml):
   points, and their projection by the same formula as the curve.
 
 Every formula carries the value NumPy computes for it. MMULT results are array formulas: the
-sheet lists them in ``data["arrays"]`` with the value of every cell of the block (XlsxWriter
+sheet lists them in ``arrays`` with the value of every cell of the block (XlsxWriter
 caches only the top-left one), and workbook.py writes them (see ArrayFormula).
 """
 from __future__ import annotations
@@ -34,6 +34,7 @@ from ..layout import MASS_SPRING as MS
 from ..layout import SHEETS
 from ..params import Params
 from . import Cell, Sheet, col_index
+from .mass_spring import MassSpringSheet
 
 L = SHEETS["time_state"]
 NAME = L.name
@@ -41,6 +42,21 @@ NA = "#N/A"  # the cached value of NA(): charts leave the point out
 
 SCALE_TARGET = 2.5  # automatic s: s·t_end = 2.5·√(u_max·v_max), the state curve's mean size
 NICE = (1, 1.2, 1.5, 2, 2.5, 3, 4, 5, 6, 8)
+
+
+@dataclass(kw_only=True)
+class TimeStateSheet(Sheet):
+    """Sheet 2 as built: its cells, and what its chart reads (the projection and the axes)."""
+
+    angles: tuple[float, float, float]  # θv, θu, θt in degrees, as the sheet holds them
+    scale: float  # the time-scale factor s
+    T: np.ndarray  # Rv × Ru × Rt
+    S: np.ndarray  # diag(s, 1, 1)
+    projection: np.ndarray  # [x' y' z'] at every row
+    axis_points: np.ndarray  # the t, u, v axes' ends and their projection
+    axis_projection: np.ndarray
+    flag: int
+    now: float
 
 
 @dataclass(frozen=True)
@@ -146,7 +162,7 @@ def axis_lengths(p: Params, t_end: float) -> tuple[float, float, float]:
 
 # -- the sheet --------------------------------------------------------------------------------
 
-def build(p: Params, mass_spring: Sheet) -> Sheet:
+def build(p: Params, mass_spring: MassSpringSheet) -> TimeStateSheet:
     """All cells of TimeState for parameters `p`, given the built MassSpring sheet."""
     sh = Sheet(NAME)
     c = L.cells
@@ -160,8 +176,7 @@ def build(p: Params, mass_spring: Sheet) -> Sheet:
         sh.put(cell, text, style="text")
 
     # the angles (reduced to one turn) and the time-scale factor: inputs a student changes
-    d = mass_spring.data
-    t, u, v = d["t"], d["u"], d["v"]
+    t, u, v = mass_spring.t, mass_spring.u, mass_spring.v
     t_end = float(t[-1])
     names = ("theta_v", "theta_u", "theta_t")
     typed = {n: reduce_angle(getattr(p, n)) for n in names}
@@ -230,7 +245,7 @@ def build(p: Params, mass_spring: Sheet) -> Sheet:
                                axis_projection, "axes"))
 
     # the animated copy: the projection up to the current time while the flag is 1
-    flag, now = d["flag"], d["now"]
+    flag, now = mass_spring.flag, mass_spring.now
     show = t <= now if flag == 1 else np.zeros(tab.rows, dtype=bool)
     t_row = f"{MS.name}!{ms_tab.columns['t']}{{r}}"  # MassSpring!B13, B14, …
     cond = f"AND({MS.qualified('flag')}=1,{t_row}<={MS.qualified('time')})"
@@ -243,9 +258,8 @@ def build(p: Params, mass_spring: Sheet) -> Sheet:
             value = float(projection[i, k]) if show[i] else NA
             cells.append(Cell(r - 1, col, text.format(r=r), value, "table"))
 
-    sh.data.update(
-        arrays=arrays, na_ranges=[f"{tab.cell('anim_x', 0)}:{tab.cell('anim_z', tab.rows - 1)}"],
-        angles=tuple(angles), scale=s, T=T, S=S, projection=projection,
-        axis_points=points, axis_projection=axis_projection, flag=flag, now=now,
-    )
-    return sh
+    sh.arrays.extend(arrays)
+    sh.na_ranges.append(f"{tab.cell('anim_x', 0)}:{tab.cell('anim_z', tab.rows - 1)}")
+    return sh.result(TimeStateSheet, angles=tuple(angles), scale=s, T=T, S=S,
+                     projection=projection, axis_points=points,
+                     axis_projection=axis_projection, flag=flag, now=now)

@@ -1,0 +1,43 @@
+"""Sheet builders hand on typed results: what charts, controls and the CLI read is an attribute,
+and a missing piece is an error, never an empty default (issue 11)."""
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from xlbuild import charts, workbook
+from xlbuild.sheets import Sheet
+from xlbuild.sheets.mass_spring import MassSpringSheet
+from xlbuild.sheets.time_state import TimeStateSheet
+
+
+def test_the_builders_return_their_sheets_types():
+    ms, ts = workbook.build()
+    assert isinstance(ms, MassSpringSheet) and isinstance(ts, TimeStateSheet)
+    assert ms.t.shape == ms.u.shape == ms.energy.total.shape == (501,)
+    assert ts.projection.shape == (501, 3)
+    assert {b.link for b in ms.scroll_bars} >= {"L41", "L46"} and ts.scroll_bars
+    assert ts.arrays and ms.na_ranges and ts.na_ranges
+
+
+def test_a_missing_piece_is_an_error():
+    fields = {f.name for f in dataclasses.fields(MassSpringSheet)} - {
+        f.name for f in dataclasses.fields(Sheet)}
+    required = {f.name for f in dataclasses.fields(MassSpringSheet)
+                if f.name in fields and f.default is dataclasses.MISSING}
+    assert {"params", "t", "u", "v", "energy", "warning"} <= required
+    with pytest.raises(TypeError):
+        Sheet("MassSpring").result(MassSpringSheet, params=None)  # t, u, v … not given
+
+
+def test_a_chart_of_a_sheet_without_its_data_fails_loudly():
+    """A TimeState chart asked of a plain Sheet is an AttributeError, not a silent skip."""
+    import io
+
+    import xlsxwriter
+
+    wb = xlsxwriter.Workbook(io.BytesIO(), {"in_memory": True})
+    ws = wb.add_worksheet("TimeState")
+    with pytest.raises(AttributeError):
+        charts.add(wb, ws, Sheet("TimeState"))
