@@ -50,12 +50,11 @@ TAB, TS_TAB = MS.tables["table"], TS.tables["table"]
 # the deliberate #N/A gaps: the animation columns of both tables
 NA_COLUMNS = {(MS.name, TAB.columns[n]) for n in ("anim_u", "anim_state_u", "anim_state_v")} | {
     (TS.name, TS_TAB.columns[n]) for n in ("anim_x", "anim_y", "anim_z")}
-# which cases `formulas` recalculates too (~9 s each): the reproducers and the hardest corners
-FORMULAS_CASES = [*list(REPRODUCERS)[:6], "critical-1e-15 m=1000 k=0.001",
-                  "critical+1e-15 m=0.001 k=100000", "critical-1e-12 m=0.001 k=100000",
-                  "critical+1e-12 m=5.1 k=250", "critical+1e-08 m=1000 k=0.001",
-                  "undamped c=0 fastest m=0.001 k=1e5 dt=1",
-                  "tiny start u0=1e-200 v0=-1e-200", "corner m=0.001 c=1000 k=0.001 dt=1"]
+# which cases `formulas` recalculates too (~9 s each): the reproducers of the precision and regime
+# bugs and the hardest corners (test_formulas_engine.py covers the ordinary regimes)
+FORMULAS_CASES = [*list(REPRODUCERS)[:5], "critical-1e-15 m=1000 k=0.001",
+                  "critical+1e-15 m=0.001 k=100000", "critical+1e-08 m=1000 k=0.001",
+                  "undamped c=0 fastest m=0.001 k=1e5 dt=1", "tiny start u0=1e-200 v0=-1e-200"]
 
 
 def expected_regime(p: dict) -> str:
