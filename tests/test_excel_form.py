@@ -684,56 +684,33 @@ sheets_of_builds = pytest.mark.parametrize("build,sheet",
                                            [(b, s) for b in BUILDS for s in SHEETS])
 
 
-@sheets_of_builds
-def test_macro_placement(books, build, sheet):
-    """In the .xlsm each scroll bar runs ResetAnimation and the button Animate, on <controlPr
-    macro> and in the VML's <x:FmlaMacro>; no ctrlProp part has a macro; the .xlsx has none."""
-    problems = check_macros(_sheet(books, build, sheet))
-    assert not problems, _report(problems)
+# One fact of excel-form-controls.md per check, each a test of its own on every sheet and build.
+FACTS = {
+    # in the .xlsm each scroll bar runs ResetAnimation and the button Animate, on <controlPr
+    # macro> and in the VML's <x:FmlaMacro>; no ctrlProp part has a macro; the .xlsx has none
+    "macro placement": check_macros,
+    # every VML form control has its <control> (own AlternateContent) and a ctrlProp part of its
+    # objectType whose numbers are the VML's
+    "x14 entry and ctrlProp": check_entries,
+    # every VML form control has one hidden DrawingML copy of Excel's form in the sheet's drawing
+    # part, with its shape id, name and cells
+    "hidden DrawingML copy": check_twins,
+    # the x14 anchor and the DrawingML copy hold the VML anchor's offsets in EMU
+    "anchor offsets in pixels and EMU": check_anchor_offsets,
+    # as many <control> entries, ctrlProps and DrawingML copies as VML controls, same ids
+    "one style per sheet": check_one_style,
+    # VML ids _x0000_sN or [A-Za-z0-9_] names, N in the o:idmap block and unique, the name in
+    # <control name>
+    "Excel's VML ids": check_ids,
+    # the worksheet's children in CT_Worksheet order, the Requires prefixes declared
+    "CT_Worksheet order": check_order,
+}
 
 
 @sheets_of_builds
-def test_each_control_has_its_x14_entry_and_ctrl_prop(books, build, sheet):
-    """Every VML form control has its <control> (own AlternateContent) and a ctrlProp part of
-    its objectType whose numbers are the VML's."""
-    problems = check_entries(_sheet(books, build, sheet))
-    assert not problems, _report(problems)
-
-
-@sheets_of_builds
-def test_each_control_has_its_hidden_drawingml_copy(books, build, sheet):
-    """Every VML form control has one hidden DrawingML copy of Excel's form in the sheet's
-    drawing part, with its shape id, name and cells."""
-    problems = check_twins(_sheet(books, build, sheet))
-    assert not problems, _report(problems)
-
-
-@sheets_of_builds
-def test_anchor_offsets_agree_in_pixels_and_emu(books, build, sheet):
-    """The x14 anchor and the DrawingML copy hold the VML anchor's offsets in EMU."""
-    problems = check_anchor_offsets(_sheet(books, build, sheet))
-    assert not problems, _report(problems)
-
-
-@sheets_of_builds
-def test_a_sheet_never_mixes_the_two_styles(books, build, sheet):
-    """As many <control> entries, ctrlProps and DrawingML copies as VML controls, same ids."""
-    problems = check_one_style(_sheet(books, build, sheet))
-    assert not problems, _report(problems)
-
-
-@sheets_of_builds
-def test_vml_ids_are_excels(books, build, sheet):
-    """VML ids _x0000_sN or [A-Za-z0-9_] names, N in the o:idmap block and unique, the name in
-    <control name>."""
-    problems = check_ids(_sheet(books, build, sheet))
-    assert not problems, _report(problems)
-
-
-@sheets_of_builds
-def test_worksheet_children_in_ct_worksheet_order(books, build, sheet):
-    """The worksheet's children in CT_Worksheet order, the Requires prefixes declared."""
-    problems = check_order(_sheet(books, build, sheet))
+@pytest.mark.parametrize("fact", FACTS)
+def test_each_control_is_stored_as_excel_stores_it(books, build, sheet, fact):
+    problems = FACTS[fact](_sheet(books, build, sheet))
     assert not problems, _report(problems)
 
 

@@ -140,8 +140,9 @@ def build(p: Params) -> MassSpringSheet:
            d, "derived")
     sh.put(c["omega0"], f"=SQRT({k_}/{m_})", model.omega0(p.m, p.k), "derived")
     sh.put(c["zeta"], f"={c_}/(2*SQRT({m_}*{k_}))", model.zeta(p.m, p.c, p.k), "derived")
+    period = model.period(p.m, p.c, p.k)
     sh.put(c["period"], f'=IF({c["disc"]}<0,2*PI()/{c["omega"]},"none")',
-           2 * math.pi / w if d < 0 else "none", "derived")
+           "none" if period is None else period, "derived")
     sh.put(c["regime"],
            f'=IF({c["disc"]}<0,"{model.UNDER}",IF({c["disc"]}=0,"{model.CRITICAL}","{model.OVER}"))',
            model.regime(p.m, p.c, p.k), "text")
@@ -244,10 +245,10 @@ def build(p: Params) -> MassSpringSheet:
 
     # the table's columns wide enough for their largest number in the "0.00" format, so that a
     # large motion shows its digits, not ###
-    shown = {"t": t, "u": u, "v": v, "anim_u": u, "anim_state_u": u, "anim_state_v": v,
-             "kinetic": ek, "potential": ep, "energy": energy}
+    numbers = {"t": t, "u": u, "v": v, "anim_u": u, "anim_state_u": u, "anim_state_v": v,
+               "kinetic": ek, "potential": ep, "energy": energy}
     widths = {cols[n]: max(len(f"{x:.2f}") for x in (np.min(a), np.max(a))) + 1.5
-              for n, a in shown.items()}
+              for n, a in numbers.items()}
     anim = [tab.span(n) for n in ("anim_u", "anim_state_u", "anim_state_v")]
     sh.column_widths.update(widths)
     sh.na_ranges.extend(anim)
