@@ -13,8 +13,8 @@ Option Explicit
 '
 ' Note: in this workbook C9 (the current time) and the animation columns
 ' hold formulas. Like the macro in the paper, this macro overwrites them
-' with values. To get the formulas back, close the workbook without
-' saving it.
+' with values. Moving any scroll bar runs ResetAnimation (below), which
+' puts the formulas back.
 
 Public Sub Animate()
     Dim Line As Long            ' the line (row) being copied
