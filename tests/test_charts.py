@@ -7,13 +7,14 @@ import numpy as np
 import pytest
 from cases import CASES, FIG2
 from charts_xml import charts
-from workbooks import build, cached
+from workbooks import TABLE, TABLE_ROWS, build, cached
 
 from xlbuild import model
 from xlbuild.cli import main
 from xlbuild.layout import MASS_SPRING as L
 
 SHEET = f"'{L.name}'!"
+VERTICES = L.tables["vertices"]
 TITLES = {"Time–displacement", "State curve (u, v)", "Spring", "Energy"}
 
 
@@ -27,12 +28,13 @@ def test_each_chart_has_the_papers_series(default):
     _, ch, _ = default
     assert TITLES <= set(ch)
     series = lambda title: [(s["x"], s["y"]) for s in ch[title]["series"]]  # noqa: E731
-    assert series("Time–displacement") == [(SHEET + "B13:B513", SHEET + "C13:C513"),
-                                           (SHEET + "B13:B513", SHEET + "F13:F513")]
-    assert series("State curve (u, v)") == [(SHEET + "C13:C513", SHEET + "D13:D513"),
-                                            (SHEET + "H13:H513", SHEET + "I13:I513")]
-    assert series("Spring") == [(SHEET + "N13:N37", SHEET + "O13:O37"), (SHEET + "N13", SHEET + "O13")]
-    assert series("Energy") == [(SHEET + "B13:B513", SHEET + f"{c}13:{c}513") for c in "QRS"]
+    col = lambda name: SHEET + TABLE.span(name)  # noqa: E731  e.g. 'MassSpring'!B13:B513
+    assert series("Time–displacement") == [(col("t"), col("u")), (col("t"), col("anim_u"))]
+    assert series("State curve (u, v)") == [(col("u"), col("v")),
+                                            (col("anim_state_u"), col("anim_state_v"))]
+    assert series("Spring") == [(SHEET + VERTICES.span("x"), SHEET + VERTICES.span("y")),
+                                (SHEET + VERTICES.cell("x", 0), SHEET + VERTICES.cell("y", 0))]
+    assert series("Energy") == [(col("t"), col(name)) for name in ("kinetic", "potential", "energy")]
 
 
 def _cells(values, ref):
@@ -65,9 +67,9 @@ def test_series_caches_equal_the_cells(tmp_path, case):
 def test_animation_series_is_empty_while_flag_is_off(default):
     """F9 = 0 at the last time: the orange trace has no points, the blue curve all 501."""
     _, ch, values = default
-    assert values["F9"] == 0
+    assert values[L.cells["flag"]] == 0
     blue, orange = ch["Time–displacement"]["series"]
-    assert len(blue["y_cache"]) == 501 and orange["y_cache"] == {}
+    assert len(blue["y_cache"]) == TABLE_ROWS and orange["y_cache"] == {}
 
 
 @pytest.mark.parametrize("case", ["figure2", "figure3", "undamped c=0", "over c=3*sqrt(mk)",
@@ -75,7 +77,7 @@ def test_animation_series_is_empty_while_flag_is_off(default):
 def test_axes_are_fixed_and_hold_the_whole_motion(tmp_path, case):
     p = CASES[case]
     ch = charts(build(tmp_path, **p))
-    t = model.times(p["dt"])
+    t = model.times(p["dt"], TABLE_ROWS)
     u, v = model.motion(p["m"], p["c"], p["k"], p["u0"], p["v0"], t)
     (tx, uy) = ch["Time–displacement"]["axes"]
     (su, sv) = ch["State curve (u, v)"]["axes"]

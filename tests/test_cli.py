@@ -41,7 +41,8 @@ def test_default_build_is_figure2(tmp_path):
     out = tmp_path / "mass_spring.xlsx"
     assert r.stdout.strip().startswith("mass_spring.xlsx: under-damped, ω = 6.998")
     values = cached(out)[L.name]
-    assert [values[c] for c in ("C4", "C5", "C6", "J4", "J5", "J7")] == [5.1, 2.3, 250, 1.9, 1.6, 0.04]
+    assert [values[L.cells[n]] for n in ("m", "c", "k", "u0", "v0", "dt")] == [
+        5.1, 2.3, 250, 1.9, 1.6, 0.04]
     assert [f.name for f in tmp_path.iterdir()] == ["mass_spring.xlsx"], "no temporary file left"
 
 
@@ -287,7 +288,7 @@ def test_negative_values_in_any_notation(tmp_path):
     out = tmp_path / "neg.xlsx"
     assert main(["--u0", "-1e-1", "--v0", "-.5", "-o", str(out)]) == 0
     values = cached(out)[L.name]
-    assert (values["J4"], values["J5"]) == (-0.1, -0.5)
+    assert (values[L.cells["u0"]], values[L.cells["v0"]]) == (-0.1, -0.5)
 
 
 def test_over_damped_summary(tmp_path, capsys):
@@ -314,10 +315,11 @@ def test_macros_variant_is_reproducible_and_only_with_xlsm(tmp_path):
 # --- what the sheet holds and the CLI says (issue 9) ---
 
 @pytest.mark.parametrize("args,regime,cell,value", [
-    (["--m", "1000", "--c", "1.999999998", "--k", "0.001"], "under-damped", "C5", 1.999999998),
-    (["--c", "1e-11"], "under-damped", "C5", 1e-11),
-    (["--m", "5.1000000001"], "under-damped", "C4", 5.1000000001),
-    (["--m", "1000", "--c", "2", "--k", "0.001"], "critically damped", "C5", 2.0),
+    (["--m", "1000", "--c", "1.999999998", "--k", "0.001"], "under-damped", L.cells["c"],
+     1.999999998),
+    (["--c", "1e-11"], "under-damped", L.cells["c"], 1e-11),
+    (["--m", "5.1000000001"], "under-damped", L.cells["m"], 5.1000000001),
+    (["--m", "1000", "--c", "2", "--k", "0.001"], "critically damped", L.cells["c"], 2.0),
 ])
 def test_the_sheet_holds_the_typed_value_and_the_cli_says_its_regime(tmp_path, args, regime,
                                                                      cell, value):

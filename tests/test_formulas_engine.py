@@ -13,7 +13,7 @@ import formulas
 import numpy as np
 import pytest
 from cases import CASES
-from workbooks import build, cached, column_scales, formulas_of, recalculate
+from workbooks import TABLE_ROWS, build, cached, column_scales, formulas_of, recalculate
 
 from xlbuild import model
 from xlbuild.layout import MASS_SPRING as L
@@ -53,12 +53,11 @@ def test_recalculated_equals_cached_and_model(engine, tmp_path, case):
 
     # and the table against the model, evaluated afresh
     tab = L.tables["table"]
-    t = model.times(p["dt"])
+    t = model.times(p["dt"], TABLE_ROWS)
     u, v = model.motion(p["m"], p["c"], p["k"], p["u0"], p["v0"], t)
     for name, ref in (("t", t), ("u", u), ("v", v)):
-        col = tab.columns[name]
-        eng = np.array([float(got.get(f"{col}{r}", stored.get(f"{col}{r}")))
-                        for r in range(tab.first_row, tab.last_row + 1)])
+        eng = np.array([float(got.get(tab.cell(name, i), stored.get(tab.cell(name, i))))
+                        for i in range(tab.rows)])
         assert np.max(np.abs(eng - ref)) <= 1e-9 * np.max(np.abs(ref)), name
 
 

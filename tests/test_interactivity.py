@@ -37,8 +37,11 @@ from spreadsheets import (
     run_in_group,
     uno_python,
 )
+from workbooks import table_span
 
 from xlbuild import model, workbook
+from xlbuild.address import col_index, rc
+from xlbuild.layout import SHEETS
 from xlbuild.params import Params
 
 HERE = Path(__file__).resolve().parent
@@ -48,16 +51,33 @@ HELPER_TIMEOUT = 240
 
 with open(TEMPLATES / "controls.toml", "rb") as f:
     CONTROLS = tomllib.load(f)
-with open(TEMPLATES / "layout.toml", "rb") as f:
-    LAYOUT = tomllib.load(f)
 
-MS = LAYOUT["mass_spring"]["name"]
-TS = LAYOUT["time_state"]["name"]
-TABLE = LAYOUT["mass_spring"]["table"]
-FIRST, ROWS = TABLE["first_row"], TABLE["rows"]
-LAST = FIRST + ROWS - 1
-GEOMETRY = LAYOUT["mass_spring"]["spring"]
-VERTICES = LAYOUT["mass_spring"]["vertices"]
+MS_L, TS_L = SHEETS["mass_spring"], SHEETS["time_state"]
+MS, TS = MS_L.name, TS_L.name
+TABLE, TS_TABLE = MS_L.tables["table"], TS_L.tables["table"]
+FIRST, ROWS = TABLE.first_row, TABLE.rows
+GEOMETRY = MS_L.constants["spring"]
+VERTICES = MS_L.tables["vertices"]
+LAST_ROW = ROWS - 1  # the table's last row, by index
+
+
+def ms(cell: str) -> str:
+    """'MassSpring!C4': a cell or range of MassSpring, as the LibreOffice session names it."""
+    return f"{MS}!{cell}"
+
+
+def ts(cell: str) -> str:
+    return f"{TS}!{cell}"
+
+
+M_CELL, TIME_CELL, FLAG, U_NOW = (MS_L.cells[n] for n in ("m", "time", "flag", "u_now"))
+T_SPAN, U_SPAN, ANIM_U_SPAN = (ms(TABLE.span(n)) for n in ("t", "u", "anim_u"))
+TUV_SPAN = ms(table_span(TABLE, "t", "v"))                          # B13:D513
+ANIM_STATE_SPAN = ms(table_span(TABLE, "anim_state_u", "anim_state_v"))  # H13:I513
+XYZ_SPAN = ts(table_span(TS_TABLE, "x", "z"))                       # A13:C513
+ANIM_XYZ_SPAN = ts(table_span(TS_TABLE, "anim_x", "anim_z"))        # E13:G513
+LAST_T = ms(TABLE.cell("t", LAST_ROW))                              # B513
+SECOND_ANIM_U = ms(TABLE.cell("anim_u", 1))                         # F14
 
 M_POSITION = 137     # the m bar moved to 137: m = 13.7
 TIME_ROW = 173       # the time bar moved to row 173: t = 173·Δt
@@ -94,22 +114,22 @@ def expected_bars() -> list[Expected]:
     min < 0 (else 0); a 'rows' bar's position is the table row (value = that row's time)."""
     out = []
     for key, section in CONTROLS.items():
-        if not isinstance(section, dict) or key not in LAYOUT:
+        if key not in SHEETS:
             continue
-        sheet = LAYOUT[key]["name"]
+        layout = SHEETS[key]
+        sheet = layout.name
         for name, s in section.items():
-            if not isinstance(s, dict) or "cell" not in s:
-                continue
+            cell, anchor = layout.cells[name], layout.scroll_bars[name]
             if s.get("rows"):
-                rows = s.get("count") or LAYOUT[key]["table"]["rows"]
+                rows = s.get("count") or layout.tables["table"].rows
                 t = model.times(Params().dt, rows)
-                out.append(Expected(sheet, name, s["cell"], s["anchor"], True, 0, rows - 1,
+                out.append(Expected(sheet, name, cell, anchor, True, 0, rows - 1,
                                     t[0], t[1], t[-1]))
                 continue
             offset = s["min"] if s["min"] < 0 else 0.0
             pmin = round((s["min"] - offset) / s["step"])
             pmax = round((s["max"] - offset) / s["step"])
-            out.append(Expected(sheet, name, s["cell"], s["anchor"], False, pmin, pmax,
+            out.append(Expected(sheet, name, cell, anchor, False, pmin, pmax,
                                 s["min"], s["min"] + s["step"], s["max"], s["step"], offset))
     return out
 
@@ -164,34 +184,28 @@ def build_bar(books, sheet: str, cell: str):
 
 def _job(books) -> list[dict]:
     """The scripted LibreOffice session: the .xlsx first, then the .xlsm."""
-    m_bar = build_bar(books, MS, "C4")
-    t_bar = build_bar(books, MS, LAYOUT["mass_spring"]["cells"]["time"])
+    m_bar = build_bar(books, MS, M_CELL)
+    t_bar = build_bar(books, MS, TIME_CELL)
     anchors = sorted({f"{s}!{b.anchor}" for s, bars in books["bars"].items() for b in bars}
                      | {f"{e.sheet}!{e.anchor}" for e in EXPECTED})
     cells = [f"{e.sheet}!{e.cell}" for e in EXPECTED]
-    u_col, t_col, f_col = TABLE["u"], TABLE["t"], TABLE["anim_u"]
-    vert = f"{VERTICES['x']}{VERTICES['first_row']}:{VERTICES['y']}" \
-           f"{VERTICES['first_row'] + VERTICES['rows'] - 1}"
+    vert = ms(table_span(VERTICES, "x", "y"))
+    now = [ms(TIME_CELL), ms(FLAG), ms(U_NOW)]
     steps = [
         {"tag": "x.open", "op": "open", "path": str(books["xlsx"])},
         {"tag": "x.controls", "op": "controls"},
         {"tag": "x.events", "op": "events"},
         {"tag": "x.rects", "op": "rects", "refs": anchors},
         {"tag": "x.formulas", "op": "formulas", "refs": cells},
-        {"tag": "x.before", "op": "read",
-         "refs": cells + [f"{MS}!{u_col}{FIRST}:{u_col}{LAST}"]},
+        {"tag": "x.before", "op": "read", "refs": cells + [U_SPAN]},
         {"tag": "x.set_m", "op": "set", "sheet": MS, "bar": m_bar.link, "value": M_POSITION},
-        {"tag": "x.m_set", "op": "read", "refs": [f"{MS}!C4"]},
+        {"tag": "x.m_set", "op": "read", "refs": [ms(M_CELL)]},
         {"tag": "x.recalc1", "op": "recalc"},
-        {"tag": "x.m_recalc", "op": "read",
-         "refs": [f"{MS}!C4", f"{MS}!{u_col}{FIRST}:{u_col}{LAST}",
-                  f"{MS}!{t_col}{FIRST}:{t_col}{LAST}"]},
+        {"tag": "x.m_recalc", "op": "read", "refs": [ms(M_CELL), U_SPAN, T_SPAN]},
         {"tag": "x.set_t", "op": "set", "sheet": MS, "bar": t_bar.link, "value": TIME_ROW},
-        {"tag": "x.t_set", "op": "read", "refs": [f"{MS}!C9", f"{MS}!F9", f"{MS}!L21"]},
+        {"tag": "x.t_set", "op": "read", "refs": now},
         {"tag": "x.recalc2", "op": "recalc"},
-        {"tag": "x.t_recalc", "op": "read",
-         "refs": [f"{MS}!C9", f"{MS}!F9", f"{MS}!L21", f"{MS}!{vert}",
-                  f"{MS}!{f_col}{FIRST}:{f_col}{LAST}", f"{MS}!{u_col}{FIRST}:{u_col}{LAST}"]},
+        {"tag": "x.t_recalc", "op": "read", "refs": [*now, vert, ANIM_U_SPAN, U_SPAN]},
     ]
     for e in EXPECTED:  # last: each bar to its ends and one step, the cell read each time
         content = next(s for s in books["sheets"] if s.name == e.sheet).content(e.cell)
@@ -206,9 +220,15 @@ def _job(books) -> list[dict]:
                        "refs": [f"{e.sheet}!{e.cell}"]}]
     steps.append({"tag": "x.close", "op": "close"})
 
-    formulas = [f"{MS}!{r}" for r in ("C9", "F9", "F13", "F14", "F513", "H13", "H14", "I13",
-                                       "I14", "I513")] + \
-               [f"{TS}!{r}" for r in ("E13", "F13", "G13", "E14", "F14", "G14", "G513")]
+    # the cells Animate overwrites and ResetAnimation puts back: C9, F9, then F13, F14, F513,
+    # H13, H14, I13, I14, I513 and TimeState's E13, F13, G13, E14, F14, G14, G513
+    formulas = [ms(TIME_CELL), ms(FLAG)] + \
+        [ms(TABLE.cell(n, i)) for n, rows in (("anim_u", (0, 1, LAST_ROW)),
+                                              ("anim_state_u", (0, 1)),
+                                              ("anim_state_v", (0, 1, LAST_ROW)))
+         for i in rows] + \
+        [ts(TS_TABLE.cell(n, i)) for i in (0, 1) for n in ("anim_x", "anim_y", "anim_z")] + \
+        [ts(TS_TABLE.cell("anim_z", LAST_ROW))]
     steps += [
         {"tag": "m.open", "op": "open", "path": str(books["xlsm"]), "macros": True},
         {"tag": "m.controls", "op": "controls"},
@@ -217,27 +237,26 @@ def _job(books) -> list[dict]:
         {"tag": "m.formulas0", "op": "formulas", "refs": formulas},
         {"tag": "m.animate", "op": "run", "macro": "Animation.Animate"},
         {"tag": "m.animated", "op": "read",
-         "refs": [f"{MS}!B13:D513", f"{MS}!F13:F513", f"{MS}!H13:I513", f"{MS}!C9",
-                  f"{MS}!F9", f"{MS}!B513", f"{TS}!A13:C513", f"{TS}!E13:G513"]},
+         "refs": [TUV_SPAN, ANIM_U_SPAN, ANIM_STATE_SPAN, ms(TIME_CELL), ms(FLAG), LAST_T,
+                  XYZ_SPAN, ANIM_XYZ_SPAN]},
         {"tag": "m.reset", "op": "run", "macro": "Animation.ResetAnimation"},
         {"tag": "m.formulas_reset", "op": "formulas", "refs": formulas},
         {"tag": "m.recalc", "op": "recalc"},
         {"tag": "m.after_reset", "op": "read",
-         "refs": [f"{MS}!C9", f"{MS}!F9", f"{MS}!B513", f"{MS}!F13:F513", f"{MS}!H13:I513",
-                  f"{TS}!E13:G513"]},
+         "refs": [ms(TIME_CELL), ms(FLAG), LAST_T, ANIM_U_SPAN, ANIM_STATE_SPAN, ANIM_XYZ_SPAN]},
         # after the reset, the time bar drives the animated curve again
         {"tag": "m.set_t", "op": "set", "sheet": MS, "bar": t_bar.link, "value": TIME_ROW},
         {"tag": "m.recalc2", "op": "recalc"},
         {"tag": "m.t_after_reset", "op": "read",
-         "refs": [f"{MS}!F9", f"{MS}!C13:C513", f"{MS}!F13:F513", f"{MS}!H13:I513"]},
+         "refs": [ms(FLAG), U_SPAN, ANIM_U_SPAN, ANIM_STATE_SPAN]},
         # the bars' assigned macro: animate, then move the m bar two ways
         {"tag": "m.animate2", "op": "run", "macro": "Animation.Animate"},
         {"tag": "m.model_set", "op": "set", "sheet": MS, "bar": m_bar.link, "value": 60},
-        {"tag": "m.after_model_set", "op": "formulas", "refs": [f"{MS}!F9", f"{MS}!F14"]},
+        {"tag": "m.after_model_set", "op": "formulas", "refs": [ms(FLAG), SECOND_ANIM_U]},
         {"tag": "m.fire", "op": "fire", "sheet": MS, "bar": m_bar.link,
          "value": FIRE_POSITION},
-        {"tag": "m.after_fire", "op": "formulas", "refs": [f"{MS}!F9", f"{MS}!F14"]},
-        {"tag": "m.after_fire_values", "op": "read", "refs": [f"{MS}!{m_bar.link}", f"{MS}!C4"]},
+        {"tag": "m.after_fire", "op": "formulas", "refs": [ms(FLAG), SECOND_ANIM_U]},
+        {"tag": "m.after_fire_values", "op": "read", "refs": [ms(m_bar.link), ms(M_CELL)]},
         {"tag": "m.close", "op": "close"},
     ]
     return steps
@@ -361,17 +380,17 @@ def test_each_bar_sweeps_its_cell_from_min_to_max_in_steps(lo):
 def test_m_scroll_bar_sets_the_mass_and_the_motion(lo):
     """ScrollValue = 137 on the m bar: C4 = 13.7 and, recalculated, u(t) in C13:C513 is the
     model's motion for m = 13.7 (the other inputs as the defaults)."""
-    assert ok(lo, "x.m_set")[f"{MS}!C4"] == M_POSITION / 10  # written and recalculated at once
+    assert ok(lo, "x.m_set")[ms(M_CELL)] == M_POSITION / 10  # written and recalculated at once
     after = ok(lo, "x.m_recalc")
-    assert after[f"{MS}!C4"] == M_POSITION / 10
+    assert after[ms(M_CELL)] == M_POSITION / 10
     p = default_params(m=M_POSITION / 10)
     t = model.times(p.dt, ROWS)
     u, _ = model.motion(p.m, p.c, p.k, p.u0, p.v0, t)
-    got_t = column(after[f"{MS}!B{FIRST}:B{LAST}"])
-    got_u = column(after[f"{MS}!C{FIRST}:C{LAST}"])
+    got_t = column(after[T_SPAN])
+    got_u = column(after[U_SPAN])
     np.testing.assert_allclose(got_t, t, rtol=0, atol=1e-12 * t[-1])
     np.testing.assert_allclose(got_u, u, rtol=0, atol=1e-9 * np.abs(u).max())
-    before_u = column(ok(lo, "x.before")[f"{MS}!C{FIRST}:C{LAST}"])
+    before_u = column(ok(lo, "x.before")[U_SPAN])
     assert np.abs(got_u - before_u).max() > 0.1 * np.abs(before_u).max()  # it really moved
 
 
@@ -384,17 +403,16 @@ def test_time_scroll_bar_moves_time_spring_and_animated_curve(lo):
     scale = np.abs(u).max()
     for tag in ("x.t_set", "x.t_recalc"):
         got = ok(lo, tag)
-        assert got[f"{MS}!C9"] == pytest.approx(t[TIME_ROW], rel=1e-13), tag
-        assert got[f"{MS}!F9"] == 1, tag
-        assert got[f"{MS}!L21"] == pytest.approx(u[TIME_ROW], abs=1e-9 * scale), tag
+        assert got[ms(TIME_CELL)] == pytest.approx(t[TIME_ROW], rel=1e-13), tag
+        assert got[ms(FLAG)] == 1, tag
+        assert got[ms(U_NOW)] == pytest.approx(u[TIME_ROW], abs=1e-9 * scale), tag
     got = ok(lo, "x.t_recalc")
     s = model.spring(float(u[TIME_ROW]), GEOMETRY["L0"], GEOMETRY["S"], GEOMETRY["N"])
-    vert = np.array(next(v for k, v in got.items() if k.startswith(f"{MS}!{VERTICES['x']}")),
-                    dtype=float)
-    assert vert.shape == (VERTICES["rows"], 2)
+    vert = np.array(got[ms(table_span(VERTICES, "x", "y"))], dtype=float)
+    assert vert.shape == (VERTICES.rows, 2)
     np.testing.assert_allclose(vert[:, 0], s.x, rtol=0, atol=1e-9)
     np.testing.assert_allclose(vert[:, 1], s.y, rtol=0, atol=1e-9 * GEOMETRY["L0"])
-    shown = [r[0] for r in got[f"{MS}!F{FIRST}:F{LAST}"]]
+    shown = [r[0] for r in got[ANIM_U_SPAN]]
     assert all(isinstance(v, float) for v in shown[:TIME_ROW + 1]), shown[:TIME_ROW + 1]
     np.testing.assert_allclose(shown[:TIME_ROW + 1], u[:TIME_ROW + 1], rtol=0, atol=1e-9 * scale)
     assert all(v == {"error": NA_ERROR} for v in shown[TIME_ROW + 1:]), \
@@ -420,8 +438,9 @@ def test_oletools_recovers_the_animation_module_exactly(books):
     assert found["VBA/Animation"] == 'Attribute VB_Name = "Animation"\r\n' + \
         source.replace("\n", "\r\n")
     formulas = openpyxl.load_workbook(books["xlsx"])
-    for sheet, cell in ((MS, "C9"), (MS, "F9"), (MS, "F13"), (MS, "H13"), (MS, "I13"),
-                        (TS, "E13"), (TS, "F13"), (TS, "G13")):
+    for sheet, cell in ((MS, TIME_CELL), (MS, FLAG),
+                        *((MS, TABLE.cell(n, 0)) for n in ("anim_u", "anim_state_u", "anim_state_v")),
+                        *((TS, TS_TABLE.cell(n, 0)) for n in ("anim_x", "anim_y", "anim_z"))):
         text = formulas[sheet][cell].value
         assert isinstance(text, str) and text.startswith("="), (sheet, cell, text)
         assert f'.Formula = "{text.replace(chr(34), chr(34) * 2)}"' in found["VBA/Animation"], \
@@ -446,13 +465,13 @@ def test_libreoffice_imports_the_project_and_binds_the_button(books, lo):
 def test_animate_copies_the_motion_into_the_animation_columns(lo):
     ok(lo, "m.animate")
     got = ok(lo, "m.animated")
-    btd = got[f"{MS}!B13:D513"]
+    btd = got[TUV_SPAN]
     assert len(btd) == ROWS and all(isinstance(v, float) for row in btd for v in row)
-    assert got[f"{MS}!F13:F513"] == [[row[1]] for row in btd]
-    assert got[f"{MS}!H13:I513"] == [[row[1], row[2]] for row in btd]
-    assert got[f"{TS}!E13:G513"] == got[f"{TS}!A13:C513"]
-    assert got[f"{MS}!C9"] == got[f"{MS}!B513"] == btd[-1][0]
-    assert got[f"{MS}!F9"] == 1
+    assert got[ANIM_U_SPAN] == [[row[1]] for row in btd]
+    assert got[ANIM_STATE_SPAN] == [[row[1], row[2]] for row in btd]
+    assert got[ANIM_XYZ_SPAN] == got[XYZ_SPAN]
+    assert got[ms(TIME_CELL)] == got[LAST_T] == btd[-1][0]
+    assert got[ms(FLAG)] == 1
     print(f"Animate ran in {lo['m.animate']['seconds']} s")
 
 
@@ -462,14 +481,15 @@ def test_reset_animation_restores_the_first_row_and_the_flag(lo):
     the animated curves are #N/A."""
     ok(lo, "m.reset")
     before, after = ok(lo, "m.formulas0"), ok(lo, "m.formulas_reset")
-    for ref in (f"{MS}!C9", f"{MS}!F9", f"{MS}!F13", f"{MS}!H13", f"{MS}!I13", f"{TS}!E13",
-                f"{TS}!F13", f"{TS}!G13"):
+    for ref in (ms(TIME_CELL), ms(FLAG),
+                *(ms(TABLE.cell(n, 0)) for n in ("anim_u", "anim_state_u", "anim_state_v")),
+                *(ts(TS_TABLE.cell(n, 0)) for n in ("anim_x", "anim_y", "anim_z"))):
         assert before[ref].startswith("="), (ref, before[ref])
         assert after[ref] == before[ref], ref
     values = ok(lo, "m.after_reset")
-    assert values[f"{MS}!F9"] == 0
-    assert values[f"{MS}!C9"] == values[f"{MS}!B513"]
-    assert values[f"{MS}!F13:F513"][0] == [{"error": NA_ERROR}]
+    assert values[ms(FLAG)] == 0
+    assert values[ms(TIME_CELL)] == values[LAST_T]
+    assert values[ANIM_U_SPAN][0] == [{"error": NA_ERROR}]
 
 
 def test_reset_animation_restores_every_rows_formula(lo):
@@ -479,13 +499,14 @@ def test_reset_animation_restores_every_rows_formula(lo):
     ok(lo, "m.animate")
     ok(lo, "m.reset")
     before, after = ok(lo, "m.formulas0"), ok(lo, "m.formulas_reset")
-    assert "B14" in before[f"{MS}!F14"] and "C14" in before[f"{MS}!F14"], before
+    assert TABLE.cell("t", 1) in before[SECOND_ANIM_U] and \
+        TABLE.cell("u", 1) in before[SECOND_ANIM_U], before
     wrong = {ref: after[ref] for ref in before if after[ref] != before[ref]}
     assert not wrong, f"formulas not restored per row: {wrong}"
     values = ok(lo, "m.after_reset")
-    assert all(row == [{"error": NA_ERROR}] for row in values[f"{MS}!F13:F513"])
-    assert all(row == [{"error": NA_ERROR}] * 2 for row in values[f"{MS}!H13:I513"])
-    assert all(row == [{"error": NA_ERROR}] * 3 for row in values[f"{TS}!E13:G513"])
+    assert all(row == [{"error": NA_ERROR}] for row in values[ANIM_U_SPAN])
+    assert all(row == [{"error": NA_ERROR}] * 2 for row in values[ANIM_STATE_SPAN])
+    assert all(row == [{"error": NA_ERROR}] * 3 for row in values[ANIM_XYZ_SPAN])
 
 
 def test_time_bar_animates_the_curves_again_after_reset(lo):
@@ -494,16 +515,16 @@ def test_time_bar_animates_the_curves_again_after_reset(lo):
     ok(lo, "m.reset")
     ok(lo, "m.set_t")
     got = ok(lo, "m.t_after_reset")
-    assert got[f"{MS}!F9"] == 1
-    u = [r[0] for r in got[f"{MS}!C13:C513"]]
+    assert got[ms(FLAG)] == 1
+    u = [r[0] for r in got[U_SPAN]]
     na = {"error": NA_ERROR}
     want_f = [[u[i] if i <= TIME_ROW else na] for i in range(ROWS)]
-    bad = [FIRST + i for i in range(ROWS) if got[f"{MS}!F13:F513"][i] != want_f[i]]
-    assert not bad, f"F column wrong in rows {bad[:3]}...{bad[-3:]} ({len(bad)} rows): " \
-        f"F14 = {got[f'{MS}!F13:F513'][1]}, want {want_f[1]}"
+    bad = [FIRST + i for i in range(ROWS) if got[ANIM_U_SPAN][i] != want_f[i]]
+    assert not bad, f"{TABLE.columns['anim_u']} column wrong in rows {bad[:3]}...{bad[-3:]} " \
+        f"({len(bad)} rows): {SECOND_ANIM_U} = {got[ANIM_U_SPAN][1]}, want {want_f[1]}"
     bad_h = [FIRST + i for i in range(ROWS)
-             if got[f"{MS}!H13:I513"][i][0] != want_f[i][0]]
-    assert not bad_h, f"H column wrong in {len(bad_h)} rows"
+             if got[ANIM_STATE_SPAN][i][0] != want_f[i][0]]
+    assert not bad_h, f"{TABLE.columns['anim_state_u']} column wrong in {len(bad_h)} rows"
 
 
 def test_scroll_bars_are_assigned_reset_animation_in_the_xlsm_only(books, lo):
@@ -522,15 +543,15 @@ def test_scroll_bars_are_assigned_reset_animation_in_the_xlsm_only(books, lo):
     ok(lo, "m.model_set")
     formulas0 = ok(lo, "m.formulas0")
     after_set = ok(lo, "m.after_model_set")
-    print("after model.ScrollValue = 60 on the animated sheet, F9 holds "
-          f"{after_set[f'{MS}!F9']!r}: the assigned macro "
-          f"{'ran' if after_set[f'{MS}!F9'] == formulas0[f'{MS}!F9'] else 'did not run'}")
+    print(f"after model.ScrollValue = 60 on the animated sheet, {FLAG} holds "
+          f"{after_set[ms(FLAG)]!r}: the assigned macro "
+          f"{'ran' if after_set[ms(FLAG)] == formulas0[ms(FLAG)] else 'did not run'}")
     ok(lo, "m.fire")
-    assert ok(lo, "m.after_fire")[f"{MS}!F9"] == formulas0[f"{MS}!F9"]
-    m_bar = build_bar(books, MS, "C4")
+    assert ok(lo, "m.after_fire")[ms(FLAG)] == formulas0[ms(FLAG)]
+    m_bar = build_bar(books, MS, M_CELL)
     values = ok(lo, "m.after_fire_values")
-    assert values[f"{MS}!{m_bar.link}"] == FIRE_POSITION
-    assert values[f"{MS}!C4"] == FIRE_POSITION / 10
+    assert values[ms(m_bar.link)] == FIRE_POSITION
+    assert values[ms(M_CELL)] == FIRE_POSITION / 10
 
 
 # -- Gnumeric, openpyxl, the package -----------------------------------------------------------
@@ -545,9 +566,11 @@ def test_gnumeric_opens_the_workbook_without_complaint(books, variant):
     assert set(values) >= {MS, TS}
     rows = values[MS]
     p = Params()
-    assert rows[3][2] == pytest.approx(p.m, rel=1e-15)  # C4, from its scroll bar's helper
+    r, c = rc(M_CELL)
+    assert rows[r][c] == pytest.approx(p.m, rel=1e-15)  # C4, from its scroll bar's helper
     u, _ = model.motion(p.m, p.c, p.k, p.u0, p.v0, model.times(p.dt, ROWS))
-    got = np.array([rows[r - 1][2] for r in range(FIRST, LAST + 1)], dtype=float)
+    u_col = col_index(TABLE.columns["u"])
+    got = np.array([rows[FIRST - 1 + i][u_col] for i in range(ROWS)], dtype=float)
     np.testing.assert_allclose(got, u, rtol=0, atol=1e-9 * np.abs(u).max())
 
 
@@ -575,7 +598,7 @@ def test_openpyxl_loads_both_variants(books):
                          (books["xlsm"], {"keep_vba": True})):
         wb = openpyxl.load_workbook(path, **kwargs)
         assert wb.sheetnames[:2] == [MS, TS]
-        assert wb[MS]["C4"].value.startswith("=")
+        assert wb[MS][M_CELL].value.startswith("=")
     assert wb.vba_archive is not None
     assert "xl/vbaProject.bin" in wb.vba_archive.namelist()
 

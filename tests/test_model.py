@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from cases import CASES, REGIMES
 from scipy.integrate import solve_ivp
+from workbooks import TABLE_ROWS
 
 from xlbuild import model
 
@@ -34,7 +35,7 @@ ODE_CASES = [c for c in CASES if not c.startswith("stiff fast")]
 @pytest.mark.parametrize("case", ODE_CASES)
 def test_model_matches_scipy_solve_ivp(case):
     p = CASES[case]
-    t = model.times(p["dt"])
+    t = model.times(p["dt"], TABLE_ROWS)
     u, v = model.motion(p["m"], p["c"], p["k"], p["u0"], p["v0"], t)
     ru, rv = _ode_reference(p, t)
     assert np.max(np.abs(u - ru)) <= 1e-8 * np.max(np.abs(ru))
@@ -96,7 +97,7 @@ def test_state_curve_spirals_in_when_damped():
 
 def test_over_damped_never_overflows_where_cosh_would():
     """m = 0.1, c = 10, k = 1: βt reaches ~1000 at t = 20, where cosh(βt) overflows."""
-    t = model.times(0.04)
+    t = model.times(0.04, TABLE_ROWS)
     with np.errstate(over="ignore"):
         assert np.cosh(model.beta(0.1, 10, 1) * t[-1]) == np.inf  # the hazard being avoided
     with np.errstate(over="raise", invalid="raise", divide="raise"):

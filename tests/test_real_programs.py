@@ -20,7 +20,7 @@ from spreadsheets import (
     render_png,
     require_programs,
 )
-from workbooks import build, cached, column_scales, formulas_of
+from workbooks import TABLE_ROWS, build, cached, column_scales, formulas_of
 
 from xlbuild import model
 from xlbuild.charts import BLUE, ORANGE
@@ -107,7 +107,7 @@ def test_the_table_equals_the_model_in_libreoffice(workbook):
     p = CASES[case]
     got = as_cells(libreoffice_values(path, recalc=True)[L.name])
     tab = L.tables["table"]
-    t = model.times(p["dt"])
+    t = model.times(p["dt"], TABLE_ROWS)
     u, v = model.motion(p["m"], p["c"], p["k"], p["u0"], p["v0"], t)
     for name, ref in (("t", t), ("u", u), ("v", v)):
         lo = np.array([got[tab.cell(name, i)] for i in range(tab.rows)])
@@ -129,8 +129,8 @@ def test_figure3_digit_for_digit_in_libreoffice_without_recalculation(tmp_path):
     shown = lambda v: f"{v:.2f}"  # noqa: E731  the cells' number format is 0.00
     assert [shown(got[tab.cell("t", i)]) for i in range(6)] == [f"{x:.2f}" for x in f["t"]]
     assert [shown(got[tab.cell("u", i)]) for i in range(6)] == [f"{x:.2f}" for x in f["u"]]
-    assert shown(got["C9"]) == "20.00"
-    assert f"{got['C7']:.2f}" == "5.18" and f"{got['E7']:.6f}" == "0.105263"
+    assert shown(got[L.cells["time"]]) == "20.00"
+    assert f"{got[L.cells['omega']]:.2f}" == "5.18" and f"{got[L.cells['alpha']]:.6f}" == "0.105263"
 
 
 def test_libreoffice_renders_the_default_workbook():

@@ -353,7 +353,7 @@ def test_the_time_step_warning_follows_the_scroll_bars(tmp_path):
     from xlbuild import model, sliders
 
     path = save(Params(), tmp_path / "default.xlsx")
-    bars = {s.key: s for s in sliders.plan("mass_spring", dict(vars(Params()), time=500,
+    bars = {s.key: s for s in sliders.plan("mass_spring", dict(vars(Params()), time=TAB.rows - 1,
                                                                 time_rows=TAB.rows))}
 
     def at(**values):  # the helper positions that put m, k, c at these values

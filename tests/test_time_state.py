@@ -19,9 +19,10 @@ import numpy as np
 import openpyxl
 import pytest
 import spreadsheets as ss
-from workbooks import build, formulas_of, recalculate
+from workbooks import TABLE_ROWS, build, formulas_of, recalculate, table_span
 
 from xlbuild import model
+from xlbuild.address import absolute, offset
 from xlbuild.charts import BLUE, ORANGE
 from xlbuild.layout import SHEETS
 from xlbuild.params import ParameterError, Params
@@ -30,7 +31,10 @@ from xlbuild.sheets import time_state
 L = SHEETS["time_state"]
 MS = SHEETS["mass_spring"]
 NAME = L.name
-ROWS = range(13, 514)
+TAB, MS_TAB = L.tables["table"], MS.tables["table"]
+ROWS = range(TAB.rows)  # the table's rows, by index: TAB.cell(name, i)
+ANGLES = ("theta_v", "theta_u", "theta_t")
+ANIMATED = ("anim_x", "anim_y", "anim_z")  # the animated copy's columns
 DEFAULT = Params()
 VIEWS = {  # (θv, θu, θt) in degrees
     "default": (DEFAULT.theta_v, DEFAULT.theta_u, DEFAULT.theta_t),
@@ -56,7 +60,7 @@ def paper_T(theta_v: float, theta_u: float, theta_t: float) -> np.ndarray:
 
 def motion(p: Params) -> np.ndarray:
     """The model's (t, u, v), 501 rows."""
-    t = model.times(p.dt)
+    t = model.times(p.dt, TABLE_ROWS)
     u, v = model.motion(p.m, p.c, p.k, p.u0, p.v0, t)
     return np.column_stack([t, u, v])
 
@@ -80,9 +84,14 @@ def cells(first: str, rows: int, cols: int) -> list[list[str]]:
             for i in range(rows)]
 
 
+def block_span(first: str, rows: int = 3, cols: int = 3) -> str:
+    """'H2:J4': the range of a block from its top-left cell."""
+    return f"{first}:{offset(first, rows - 1, cols - 1)}"
+
+
 BLOCKS = {  # the array formulas: top-left cell and shape
     "T": (L.cells["T"], 3, 3),
-    "projection": ("A13", 501, 3),
+    "projection": (TAB.cell("x", 0), TAB.rows, 3),
     "axes": (L.cells["axis_projection"], 6, 3),
 }
 
@@ -114,40 +123,51 @@ def test_figure17_cells_and_formulas(tmp_path):
     """Angles in F2:F4, the paper's matrices entry by entry, T and the projection by MMULT."""
     path = build(tmp_path)
     ws = openpyxl.load_workbook(path)[NAME]
-    assert [ws[c].value for c in ("E2", "E3", "E4")] == ["θv=", "θu=", "θt="]
+    at = L.cells
+    beside = lambda name: offset(at[name], 0, -1)  # noqa: E731  a label, left of its cell
+    assert [ws[beside(n)].value for n in ANGLES] == ["θv=", "θu=", "θt="]
     # the angles are driven by their scroll bars' positions B7:B9 (degrees + 180)
-    assert [ws[c].value for c in ("F2", "F3", "F4")] == ["=B7-180", "=B8-180", "=B9-180"]
+    helpers = L.tables["helpers"]
+    assert [ws[at[n]].value for n in ANGLES] == [
+        f"={helpers.cell('position', i)}-180" for i in range(3)]
     shown = openpyxl.load_workbook(path, data_only=True)[NAME]
-    assert [shown[c].value for c in ("F2", "F3", "F4")] == [-20, 8, -10]
-    assert [ws[c].value for c in ("A12", "B12", "C12")] == ["x'", "y'", "z'"]
-    rv, ru, rt = "RADIANS($F$2)", "RADIANS($F$3)", "RADIANS($F$4)"
-    want = {
-        "H2": f"=COS({rv})", "I2": f"=-SIN({rv})", "J2": 0, "H3": f"=SIN({rv})",
-        "I3": f"=COS({rv})", "J3": 0, "H4": 0, "I4": 0, "J4": 1,
-        "L2": f"=COS({ru})", "M2": 0, "N2": f"=-SIN({ru})", "L3": 0, "M3": 1, "N3": 0,
-        "L4": f"=SIN({ru})", "M4": 0, "N4": f"=COS({ru})",
-        "P2": 1, "Q2": 0, "R2": 0, "P3": 0, "Q3": f"=COS({rt})", "R3": f"=-SIN({rt})",
-        "P4": 0, "Q4": f"=SIN({rt})", "R4": f"=COS({rt})",
-        "X2": "=$F$6", "Y2": 0, "Z2": 0, "X3": 0, "Y3": 1, "Z3": 0, "X4": 0, "Y4": 0, "Z4": 1,
+    assert [shown[at[n]].value for n in ANGLES] == [-20, 8, -10]
+    assert [ws[f"{TAB.columns[n]}{TAB.header_row}"].value for n in ("x", "y", "z")] == [
+        "x'", "y'", "z'"]
+    rv, ru, rt = (f"RADIANS({L.ref(n)})" for n in ANGLES)
+    matrices = {
+        "Rv": [[f"=COS({rv})", f"=-SIN({rv})", 0], [f"=SIN({rv})", f"=COS({rv})", 0], [0, 0, 1]],
+        "Ru": [[f"=COS({ru})", 0, f"=-SIN({ru})"], [0, 1, 0], [f"=SIN({ru})", 0, f"=COS({ru})"]],
+        "Rt": [[1, 0, 0], [0, f"=COS({rt})", f"=-SIN({rt})"], [0, f"=SIN({rt})", f"=COS({rt})"]],
+        "S": [[f"={L.ref('scale')}", 0, 0], [0, 1, 0], [0, 0, 1]],
     }
-    assert {c: ws[c].value for c in want} == want
-    assert [ws[c].value for c in ("G3", "K3", "O3", "S3", "W3", "E6")] == [
-        "Rv=", "Ru=", "Rt=", "T=", "S=", "s="]
-    arrays = {c.coordinate: c.value for row in ws.iter_rows() for c in row
-              if isinstance(c.value, openpyxl.worksheet.formula.ArrayFormula)}
-    assert {c: (f.ref, f.text) for c, f in arrays.items()} == {
-        "T2": ("T2:V4", "=MMULT(MMULT(H2:J4,L2:N4),P2:R4)"),
-        "A13": ("A13:C513", "=MMULT(MMULT(MassSpring!B13:D513,X2:Z4),T2:V4)"),
-        "V6": ("V6:X11", "=MMULT(MMULT(R6:T11,X2:Z4),T2:V4)"),
+    want = {offset(at[name], i, j): entry for name, rows in matrices.items()
+            for i, row in enumerate(rows) for j, entry in enumerate(row)}
+    assert {cell: ws[cell].value for cell in want} == want
+    # each block labelled in the column to its left, on its middle row
+    assert [ws[offset(at[n], 1, -1)].value for n in ("Rv", "Ru", "Rt", "T", "S")] + [
+        ws[beside("scale")].value] == ["Rv=", "Ru=", "Rt=", "T=", "S=", "s="]
+    arrays = {x.coordinate: x.value for row in ws.iter_rows() for x in row
+              if isinstance(x.value, openpyxl.worksheet.formula.ArrayFormula)}
+    rv_, ru_, rt_, t_, s_ = (block_span(at[n]) for n in ("Rv", "Ru", "Rt", "T", "S"))
+    axes = block_span(at["axis_points"], 6, 3)
+    assert {cell: (f.ref, f.text) for cell, f in arrays.items()} == {
+        at["T"]: (t_, f"=MMULT(MMULT({rv_},{ru_}),{rt_})"),
+        TAB.cell("x", 0): (table_span(TAB, "x", "z"),
+                           f"=MMULT(MMULT({MS.name}!{table_span(MS_TAB, 't', 'v')},{s_}),{t_})"),
+        at["axis_projection"]: (block_span(at["axis_projection"], 6, 3),
+                               f"=MMULT(MMULT({axes},{s_}),{t_})"),
     }
-    assert ws["R7"].value == "=MassSpring!$B$513"  # the t axis runs to the last time
-    for r in (13, 300, 513):
-        assert ws[f"E{r}"].value == (
-            f"=IF(AND(MassSpring!$F$9=1,MassSpring!B{r}<=MassSpring!$C$9),A{r},NA())")
-        assert ws[f"G{r}"].value == (
-            f"=IF(AND(MassSpring!$F$9=1,MassSpring!B{r}<=MassSpring!$C$9),C{r},NA())")
+    # the t axis runs to the last time
+    assert ws[offset(at["axis_points"], 1, 0)].value == (
+        f"={MS.name}!{absolute(MS_TAB.cell('t', MS_TAB.rows - 1))}")
+    for i in (0, 287, TAB.rows - 1):  # rows 13, 300, 513 in the paper's layout
+        shown_at = (f"AND({MS.qualified('flag')}=1,"
+                    f"{MS.name}!{MS_TAB.cell('t', i)}<={MS.qualified('time')})")
+        assert ws[TAB.cell("anim_x", i)].value == f"=IF({shown_at},{TAB.cell('x', i)},NA())"
+        assert ws[TAB.cell("anim_z", i)].value == f"=IF({shown_at},{TAB.cell('z', i)},NA())"
     # the T block is filled (figure 17: "rotation matrix (blue)")
-    fill = ws["T2"].fill.fgColor.rgb
+    fill = ws[at["T"]].fill.fgColor.rgb
     assert fill and fill.upper().endswith("9DC3E6")
 
 
@@ -156,11 +176,11 @@ def test_every_cell_of_the_mmult_blocks_holds_its_value(workbooks):
     for view, path in workbooks.items():
         p = Params(**dict(zip(("theta_v", "theta_u", "theta_t"), VIEWS[view])))
         stored = ss.stored_values(path)[NAME]
-        s = ss.cell(stored, "F6")
+        s = ss.cell(stored, L.cells["scale"])
         T = paper_T(*turn(*VIEWS[view]))
         assert close(block(stored, "T"), T, 1e-13), view
         assert close(block(stored, "projection"), projection(p, s), 1e-12), view
-        assert all(ss.cell(stored, f"{c}{r}") == "#N/A" for c in "EFG" for r in ROWS), view
+        assert all(ss.cell(stored, TAB.cell(n, i)) == "#N/A" for n in ANIMATED for i in ROWS), view
 
 
 def test_formula_text_does_not_depend_on_the_view(workbooks):
@@ -172,7 +192,7 @@ def test_angles_are_stored_within_one_turn(workbooks):
     """370° is stored as 10°, -725° as -5°: the same view, and COS/SIN arguments every program
     computes alike (1e6° as 1e6 mod 360 = 280°)."""
     stored = ss.stored_values(workbooks["beyond a turn"])[NAME]
-    assert [ss.cell(stored, c) for c in ("F2", "F3", "F4")] == [10, -5, 280]
+    assert [ss.cell(stored, L.cells[n]) for n in ANGLES] == [10, -5, 280]
 
 
 # -- the time-scale factor ----------------------------------------------------------------------
@@ -183,9 +203,9 @@ def test_time_scale_is_automatic_and_round_by_default(tmp_path):
     v_max = math.sqrt(1.6**2 + 250 * 1.9**2 / 5.1)
     assert 0.55 < 2.5 * math.sqrt(u_max * v_max) / 20 < 0.65
     stored = ss.stored_values(build(tmp_path))[NAME]
-    assert ss.cell(stored, "F6") == 0.6 and ss.cell(stored, "X2") == 0.6
+    assert ss.cell(stored, L.cells["scale"]) == 0.6 and ss.cell(stored, L.cells["S"]) == 0.6
     given = ss.stored_values(build(tmp_path, "given.xlsx", time_scale=1.25))[NAME]
-    assert ss.cell(given, "F6") == 1.25
+    assert ss.cell(given, L.cells["scale"]) == 1.25
     assert time_state.time_scale(Params(u0=0, v0=0), 20.0) == 1  # at rest: t as it is
 
 
@@ -196,7 +216,7 @@ def view_function(engine):
     """The `formulas` engine's TimeState: (θv, θu, θt, s) -> (T, projection, axes)."""
     path, xl = engine
     key = lambda cell: f"'[{path.name}]{NAME.upper()}'!{cell}"  # noqa: E731
-    inputs = [key(L.cells[n]) for n in ("theta_v", "theta_u", "theta_t", "scale")]
+    inputs = [key(L.cells[n]) for n in (*ANGLES, "scale")]
     outputs = [key(f"{first}:{cells(first, n, m)[-1][-1]}") for first, n, m in BLOCKS.values()]
     func = xl.compile(inputs=inputs, outputs=outputs)
 
@@ -231,17 +251,18 @@ def test_formulas_engine_animated_copy_follows_the_current_time(engine):
     """MassSpring's C9 = 10 s sets the flag F9 = 1: E:G copy A:C up to t = 10 s, #N/A after."""
     got = recalculate(engine, {MS.cells["time"]: 10.0})
     ts, ms = got[NAME.upper()], got[MS.name.upper()]
-    assert ms["F9"] == 1
+    assert ms[MS.cells["flag"]] == 1
     P = projection(DEFAULT, 0.6)
-    for i, r in enumerate(ROWS):
-        shown = ms[f"B{r}"] <= 10
-        for k, col in enumerate("EFG"):
-            value = ts[f"{col}{r}"]
+    for i in ROWS:
+        shown = ms[MS_TAB.cell("t", i)] <= 10
+        for k, name in enumerate(ANIMATED):
+            ref = TAB.cell(name, i)
+            value = ts[ref]
             if shown:
-                assert abs(float(value) - P[i, k]) <= 1e-12 * 15, f"{col}{r}"
+                assert abs(float(value) - P[i, k]) <= 1e-12 * 15, ref
             else:
-                assert str(value) == "#N/A", f"{col}{r}"
-    assert sum(ms[f"B{r}"] <= 10 for r in ROWS) == 251
+                assert str(value) == "#N/A", ref
+    assert sum(ms[MS_TAB.cell("t", i)] <= 10 for i in ROWS) == 251
 
 
 @pytest.mark.parametrize("view", list(VIEWS))
@@ -257,12 +278,12 @@ def test_libreoffice_recalculates_what_is_cached(workbooks, view):
     assert np.max(np.abs(T @ T.T - np.eye(3))) <= 1e-14
     assert abs(np.linalg.det(T) - 1) <= 1e-14
     p = Params(**dict(zip(("theta_v", "theta_u", "theta_t"), VIEWS[view])))
-    assert close(block(lo, "projection"), projection(p, ss.cell(stored, "F6")), 1e-12)
+    assert close(block(lo, "projection"), projection(p, ss.cell(stored, L.cells["scale"])), 1e-12)
     # the other formulas too: the matrices, S, the animated copy (#N/A: the flag is 0)
-    for first in ("H2", "L2", "P2", "X2"):
-        for ref in sum(cells(first, 3, 3), []):
+    for name in ("Rv", "Ru", "Rt", "S"):
+        for ref in sum(cells(L.cells[name], 3, 3), []):
             assert abs(ss.cell(lo, ref) - ss.cell(stored, ref)) <= 1e-15, f"{view} {ref}"
-    assert all(ss.cell(lo, f"{c}{r}") == "#N/A" for c in "EFG" for r in ROWS)
+    assert all(ss.cell(lo, TAB.cell(n, i)) == "#N/A" for n in ANIMATED for i in ROWS)
 
 
 @pytest.mark.parametrize("view", ["default", "0/0/0", "θu=90", "beyond a turn"])
@@ -272,7 +293,7 @@ def test_gnumeric_recalculates_what_is_cached(workbooks, view):
     gn = ss.gnumeric_values(path)[NAME]
     for name in BLOCKS:
         assert close(block(gn, name), block(stored, name), 1e-13), f"{view} {name}"
-    assert all(ss.cell(gn, f"{c}{r}") == "#N/A" for c in "EFG" for r in ROWS)
+    assert all(ss.cell(gn, TAB.cell(n, i)) == "#N/A" for n in ANIMATED for i in ROWS)
 
 
 def test_libreoffice_as_stored_shows_the_cached_blocks(workbooks):
@@ -298,7 +319,7 @@ XDR = "{http://schemas.openxmlformats.org/drawingml/2006/spreadsheetDrawing}"
 
 def time_state_chart(parts: dict[str, bytes]) -> ET.Element:
     found = [ET.fromstring(b) for n, b in parts.items()
-             if re.fullmatch(r"xl/charts/chart\d+\.xml", n) and b"'TimeState'!" in b]
+             if re.fullmatch(r"xl/charts/chart\d+\.xml", n) and f"'{NAME}'!".encode() in b]
     assert len(found) == 1
     return found[0]
 
@@ -307,10 +328,12 @@ def test_chart_series_point_at_the_projection_and_the_axes(tmp_path):
     chart = time_state_chart(_parts(build(tmp_path)))
     assert chart.find(f".//{C}scatterChart") is not None
     refs = [f.text for f in chart.iter(f"{C}f")]
-    assert refs == ["'TimeState'!A13:A513", "'TimeState'!B13:B513",
-                    "'TimeState'!E13:E513", "'TimeState'!F13:F513",
-                    "'TimeState'!V6:V7", "'TimeState'!W6:W7", "'TimeState'!V8:V9",
-                    "'TimeState'!W8:W9", "'TimeState'!V10:V11", "'TimeState'!W10:W11"]
+    sheet = f"'{NAME}'!"
+    axes = [sheet + f"{offset(L.cells['axis_projection'], 2 * i, j)}:"
+            f"{offset(L.cells['axis_projection'], 2 * i + 1, j)}"
+            for i in range(3) for j in range(2)]  # each axis's origin and end, x' then y'
+    assert refs == [sheet + TAB.span("x"), sheet + TAB.span("y"),
+                    sheet + TAB.span("anim_x"), sheet + TAB.span("anim_y"), *axes]
     colours = [s.find(f"{C}spPr//*[@val]").get("val") for s in chart.iter(f"{C}ser")]
     assert colours[:2] == [BLUE.lstrip("#"), ORANGE.lstrip("#")]
     names = [s.find(f"{C}tx//{C}v").text for s in chart.iter(f"{C}ser")]
@@ -427,7 +450,7 @@ def test_cli_angles_and_time_scale(tmp_path):
             "--time-scale", "0.5", "-o", "v.xlsx")
     assert r.returncode == 0, r.stderr
     stored = ss.stored_values(tmp_path / "v.xlsx")[NAME]
-    assert [ss.cell(stored, c) for c in ("F2", "F3", "F4", "F6")] == [30, -45, 40, 0.5]
+    assert [ss.cell(stored, L.cells[n]) for n in (*ANGLES, "scale")] == [30, -45, 40, 0.5]
 
 
 ANGLE = "--theta-{0} (rotation angle θ{0} about the {0} axis) must be a finite number"

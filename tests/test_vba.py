@@ -10,6 +10,7 @@ when soffice or python3-uno is missing.
 
 from __future__ import annotations
 
+import functools
 import io
 import json
 import math
@@ -28,16 +29,19 @@ import xlsxwriter
 from oletools.olevba import VBA_Parser, copytoken_help, decompress_stream
 from ovba import decompress
 from spreadsheets import run_in_group
+from workbooks import table_span
 
 from xlbuild import vba
+from xlbuild.layout import SHEETS
 from xlbuild.vba import build_vba_project, compress
+from xlbuild.workbook import animation_macro, build
 
-ROOT = Path(__file__).resolve().parent.parent
-ANIMATION_BAS = ROOT / "templates" / "vba" / "Animation.bas"
 UNO_HELPER = Path(__file__).resolve().parent / "uno_run_macro.py"
 SYSTEM_PYTHON = "/usr/bin/python3"
 MACRO_URL = ("vnd.sun.star.script:VBAProject.Animation.Animate"
              "?language=Basic&location=document")
+MS, TS = SHEETS["mass_spring"], SHEETS["time_state"]
+MS_TAB, TS_TAB = MS.tables["table"], TS.tables["table"]
 
 DOCUMENTS = {"ThisWorkbook": "workbook", "Sheet1": "worksheet",
              "Sheet2": "worksheet"}
@@ -54,8 +58,11 @@ DOC_ATTRIBUTES = (
 )
 
 
+@functools.cache
 def animation_source() -> str:
-    return ANIMATION_BAS.read_text(encoding="cp1252")
+    """The default workbook's Animation module: templates/vba/Animation.bas with the layout's
+    ranges and the workbook's formulas filled in."""
+    return animation_macro(build())
 
 
 def expected_texts() -> dict[str, str]:
@@ -415,22 +422,26 @@ def _uv(i):
 
 @pytest.fixture(scope="module")
 def xlsm(tmp_path_factory, project_bin):
+    """A small workbook for the macro, its cells where the layout (and so the macro) puts them:
+    t, u, v on MassSpring, a different x', y', z' on TimeState, stale animation data."""
     path = tmp_path_factory.mktemp("xlsm") / "animation.xlsm"
     wb = xlsxwriter.Workbook(str(path))
     wb.add_vba_project(io.BytesIO(project_bin), is_stream=True)
     wb.set_vba_name("ThisWorkbook")
-    spring = wb.add_worksheet("MassSpring")
+    spring = wb.add_worksheet(MS.name)
     spring.set_vba_name("Sheet1")
-    state = wb.add_worksheet("TimeState")
+    state = wb.add_worksheet(TS.name)
     state.set_vba_name("Sheet2")
-    for row in range(12, 513):
-        t, u, v = _uv(row - 12)
-        spring.write_row(row, 1, [t, u, v])
-        state.write_row(row, 0, [t + 1000, -u, v * 2])  # differs from sheet 1
-        spring.write_number(row, 5, 99)      # stale animation data to clear
-        state.write_number(row, 4, 99)
-    spring.write_formula("C9", "=B13")       # overwritten by the macro
-    spring.insert_button("K2", {"macro": "Animate", "caption": "Animation"})
+    for i in range(MS_TAB.rows):
+        t, u, v = _uv(i)
+        for name, value in zip(("t", "u", "v"), (t, u, v)):
+            spring.write_number(MS_TAB.cell(name, i), value)
+        for name, value in zip(("x", "y", "z"), (t + 1000, -u, v * 2)):  # differs from sheet 1
+            state.write_number(TS_TAB.cell(name, i), value)
+        spring.write_number(MS_TAB.cell("anim_u", i), 99)  # stale animation data to clear
+        state.write_number(TS_TAB.cell("anim_x", i), 99)
+    spring.write_formula(MS.cells["time"], f"={MS_TAB.cell('t', 0)}")  # overwritten by the macro
+    spring.insert_button(MS.cells["button"], {"macro": "Animate", "caption": "Animation"})
     wb.close()
     with zipfile.ZipFile(path) as z:
         assert z.read("xl/vbaProject.bin") == project_bin
@@ -479,25 +490,33 @@ def test_libreoffice_imports_project_and_binds_button(xlsm, tmp_path):
 def test_libreoffice_runs_macro(xlsm, tmp_path):
     _need_soffice()
     assert os.path.exists(SYSTEM_PYTHON), "the system Python with python3-uno is required"
+    tuv, anim_u, anim_state, xyz, anim_xyz, time, flag = (
+        f"{MS.name}!{table_span(MS_TAB, 't', 'v')}",
+        f"{MS.name}!{MS_TAB.span('anim_u')}",
+        f"{MS.name}!{table_span(MS_TAB, 'anim_state_u', 'anim_state_v')}",
+        f"{TS.name}!{table_span(TS_TAB, 'x', 'z')}",
+        f"{TS.name}!{table_span(TS_TAB, 'anim_x', 'anim_z')}",
+        f"{MS.name}!{MS.cells['time']}", f"{MS.name}!{MS.cells['flag']}")
+    refs = [tuv, anim_u, anim_state, time, flag, xyz, anim_xyz]
     rc, out, err = run_in_group([SYSTEM_PYTHON, str(UNO_HELPER), str(xlsm), MACRO_URL,
-                         str(tmp_path / "profile")], timeout=300)
+                                 str(tmp_path / "profile"), json.dumps(refs)], timeout=300)
     assert rc == 0, err[-3000:]
     result = json.loads(out.strip().splitlines()[-1])
 
-    assert result["sheets"] == ["MassSpring", "TimeState"]
+    assert result["sheets"] == [MS.name, TS.name]
     assert "VBAProject" in result["basic_libraries"]
     assert "Animate" in result["basic_modules"]["Animation"]
     # The XlsxWriter button calls the macro.
     buttons = [b for b in result["buttons"] if b[2] == "Animation"]
-    assert len(buttons) == 1 and buttons[0][0] == "MassSpring"
+    assert len(buttons) == 1 and buttons[0][0] == MS.name
     assert ["XActionListener", "actionPerformed", "Script", MACRO_URL] in buttons[0][3]
 
-    btd = result["MassSpring!B13:D513"]
-    assert len(btd) == 501
-    assert result["MassSpring!F13:F513"] == [[row[1]] for row in btd]
-    assert result["MassSpring!H13:I513"] == [[row[1], row[2]] for row in btd]
-    assert result["TimeState!E13:G513"] == result["TimeState!A13:C513"]
-    assert result["TimeState!A13:C513"][0][0] == 1000.0
-    assert result["MassSpring!C9"] == btd[-1][0] == pytest.approx(20.0)
-    assert result["MassSpring!F9"] == 1.0
+    btd = result[tuv]
+    assert len(btd) == MS_TAB.rows
+    assert result[anim_u] == [[row[1]] for row in btd]
+    assert result[anim_state] == [[row[1], row[2]] for row in btd]
+    assert result[anim_xyz] == result[xyz]
+    assert result[xyz][0][0] == 1000.0
+    assert result[time] == btd[-1][0] == pytest.approx(20.0)
+    assert result[flag] == 1.0
     print(f"LibreOffice ran Animate in {result['macro_s']} s")

@@ -3,7 +3,7 @@
 Run with the Python that has the ``uno`` module (Debian's python3-uno, i.e.
 /usr/bin/python3), not the project's Python:
 
-    /usr/bin/python3 tests/uno_run_macro.py WORKBOOK MACRO_URL PROFILE_DIR
+    /usr/bin/python3 tests/uno_run_macro.py WORKBOOK MACRO_URL PROFILE_DIR REFS
 
 It starts its own ``soffice`` (private user profile PROFILE_DIR, a private
 pipe), loads WORKBOOK with macros allowed (MacroExecutionMode 4: always run,
@@ -11,6 +11,11 @@ no warning), reads the buttons' script events, runs MACRO_URL (e.g.
 ``vnd.sun.star.script:VBAProject.Animation.Animate?language=Basic&location=document``),
 reads the cells back and prints one JSON object on stdout.  soffice is always
 stopped at the end: through UNO, then by killing its process group.
+
+REFS is a JSON list of what to read after the macro, each "Sheet!A1" (a cell:
+its number) or "Sheet!A1:B9" (a range: a list of rows); the caller takes the
+addresses from the layout (this Python cannot import xlbuild).  The output
+holds each under the ref as given, e.g. ``result["MassSpring!C9"]``.
 """
 
 from __future__ import annotations
@@ -24,6 +29,15 @@ from uno_office import load, office
 
 def data(sheet, ref):
     return [list(row) for row in sheet.getCellRangeByName(ref).getDataArray()]
+
+
+def read(doc, ref):
+    """The value of "Sheet!A1", or the rows of "Sheet!A1:B9"."""
+    sheet_name, addr = ref.rsplit("!", 1)
+    sheet = doc.Sheets.getByName(sheet_name)
+    if ":" in addr:
+        return data(sheet, addr)
+    return sheet.getCellRangeByName(addr).getValue()
 
 
 def button_events(doc):
@@ -53,7 +67,7 @@ def button_events(doc):
     return found
 
 
-def main(path, macro_url, profile):
+def main(path, macro_url, profile, refs):
     result = {}
     with office(profile) as (desktop, started):
         result["start_s"] = started
@@ -73,18 +87,11 @@ def main(path, macro_url, profile):
         script.invoke((), (), ())
         result["macro_s"] = round(time.monotonic() - t1, 3)
 
-        spring = doc.Sheets.getByName("MassSpring")
-        state = doc.Sheets.getByName("TimeState")
-        result["MassSpring!B13:D513"] = data(spring, "B13:D513")
-        result["MassSpring!F13:F513"] = data(spring, "F13:F513")
-        result["MassSpring!H13:I513"] = data(spring, "H13:I513")
-        result["MassSpring!C9"] = spring.getCellRangeByName("C9").getValue()
-        result["MassSpring!F9"] = spring.getCellRangeByName("F9").getValue()
-        result["TimeState!A13:C513"] = data(state, "A13:C513")
-        result["TimeState!E13:G513"] = data(state, "E13:G513")
+        for ref in refs:
+            result[ref] = read(doc, ref)
         doc.close(True)
     print(json.dumps(result))
 
 
 if __name__ == "__main__":
-    main(*sys.argv[1:4])
+    main(*sys.argv[1:4], json.loads(sys.argv[4]))

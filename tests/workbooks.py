@@ -9,6 +9,15 @@ from xlbuild.layout import MASS_SPRING as L
 from xlbuild.params import Params
 from xlbuild.workbook import save
 
+TABLE = L.tables["table"]  # MassSpring's t, u(t), v(t) table, as the layout places it
+TABLE_ROWS = TABLE.rows
+
+
+def table_span(table, first: str, last: str | None = None) -> str:
+    """A table's columns `first` to `last` (named as the layout names them) over all its rows:
+    table_span(TABLE, "t", "v") is 'B13:D513' in the paper's layout."""
+    return f"{table.cell(first, 0)}:{table.cell(last or first, table.rows - 1)}"
+
 
 def build(tmp_path: Path, name: str = "wb.xlsx", **params) -> Path:
     return save(Params(**params), tmp_path / name)

@@ -127,14 +127,15 @@ def main(argv: list[str] | None = None) -> int:
               "than its scroll bar's steps: the cell holds it as typed, with no scroll bar",
               file=sys.stderr)
     if built.warning:
-        print(f"xlbuild: warning: {built.warning} ({_sampling(p)})", file=sys.stderr)
+        print(f"xlbuild: warning: {built.warning} ({_sampling(p, float(built.t[-1]))})",
+              file=sys.stderr)
     return 0
 
 
-def _sampling(p) -> str:
+def _sampling(p, t_end: float) -> str:
     """The numbers behind a Δt warning: the period (or decay time) against Δt and the table."""
     from . import model
 
     T = model.period(p.m, p.c, p.k)
     what, span = ("period", T) if T is not None else ("decay time", model.decay_time(p.m, p.c, p.k))
-    return f"{what} {span:.3g} s, Δt {p.dt:g} s, table 0 to {(model.ROWS - 1) * p.dt:g} s"
+    return f"{what} {span:.3g} s, Δt {p.dt:g} s, table 0 to {t_end:g} s"

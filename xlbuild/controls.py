@@ -106,7 +106,7 @@ class ScrollBar:
     def __post_init__(self) -> None:
         _cells(self.anchor)
         if not address.is_cell(self.link.upper()):
-            raise ValueError(f"link must be one cell like 'T4', got {self.link!r}")
+            raise ValueError(f"link must be one cell (column letters, row number), got {self.link!r}")
         for field in ("min", "max", "inc", "page", "value"):
             v = getattr(self, field)
             if not isinstance(v, int) or isinstance(v, bool) or not 0 <= v <= VALUE_LIMIT:
@@ -132,7 +132,7 @@ class Button:
 
     def __post_init__(self) -> None:
         if not address.is_cell(self.cell.upper()):
-            raise ValueError(f"cell must be one cell like 'K7', got {self.cell!r}")
+            raise ValueError(f"cell must be one cell (column letters, row number), got {self.cell!r}")
         if not self.macro or self.width < 1 or self.height < 1:
             raise ValueError("a button needs a macro and a positive size")
 
@@ -583,7 +583,7 @@ def _cells(ref: str) -> tuple[tuple[int, int], tuple[int, int]]:
     """'D4:G4' -> ((3, 3), (6, 3)): zero-based (col, row) of the top-left and bottom-right."""
     ends = ref.upper().split(":")
     if len(ends) > 2 or not all(address.is_cell(e) for e in ends):
-        raise ValueError(f"anchor must be a range like 'D4:G4', got {ref!r}")
+        raise ValueError(f"anchor must be a cell or a range of two cells, got {ref!r}")
     a, b = (_cell(e) for e in (ends if len(ends) == 2 else ends * 2))
     return (min(a[0], b[0]), min(a[1], b[1])), (max(a[0], b[0]), max(a[1], b[1]))
 

@@ -37,11 +37,18 @@ class Table:
 
 @dataclass(frozen=True)
 class SheetLayout:
+    """One sheet's places: named cells, labels and their styles, tables, the cells each scroll bar
+    covers, the print area, column widths, and constants (the spring's geometry, notes)."""
+
     name: str
     cells: dict[str, str]
     labels: dict[str, str]
     tables: dict[str, Table]
     constants: dict[str, dict]
+    scroll_bars: dict[str, str]  # name of the driven cell -> the range the bar covers
+    print_area: str
+    column_widths: dict[str, float]
+    label_styles: dict[str, str]  # label cell -> a workbook.STYLES key, where not "label"
 
     def ref(self, name: str) -> str:
         """Absolute address of a named cell, as formulas quote it: '$C$4'."""
@@ -51,22 +58,39 @@ class SheetLayout:
         """Sheet-qualified absolute address, for formulas on other sheets: 'MassSpring!$C$4'."""
         return f"{self.name}!{self.ref(name)}"
 
+    def label_style(self, cell: str) -> str:
+        return self.label_styles.get(cell, "label")
 
-def _load() -> dict[str, SheetLayout]:
-    with open(TEMPLATES / "layout.toml", "rb") as f:
+
+SECTIONS = ("cells", "labels", "scroll_bars", "page", "column_widths", "styles")
+
+
+def _sheet(d: dict) -> SheetLayout:
+    tables, constants = {}, {}
+    for sub, v in d.items():
+        if isinstance(v, dict) and "first_row" in v:
+            cols = {k: c for k, c in v.items() if isinstance(c, str) and k != "same_rows_as"}
+            tables[sub] = Table(v.get("header_row", v["first_row"] - 1), v["first_row"],
+                                v.get("rows", 0), cols)
+        elif isinstance(v, dict) and sub not in SECTIONS:
+            constants[sub] = v
+    styles = {cell: style for style, cells in d.get("styles", {}).items() for cell in cells}
+    return SheetLayout(d["name"], d.get("cells", {}), d.get("labels", {}), tables, constants,
+                       d.get("scroll_bars", {}), d["page"]["print_area"],
+                       d.get("column_widths", {}), styles)
+
+
+def load(path=None) -> dict[str, SheetLayout]:
+    """The sheets of templates/layout.toml (or of another layout file), by key."""
+    with open(path or TEMPLATES / "layout.toml", "rb") as f:
         raw = tomllib.load(f)
-    sheets = {}
-    for key, d in raw.items():
-        tables, constants = {}, {}
-        for sub, v in d.items():
-            if isinstance(v, dict) and "first_row" in v:
-                cols = {k: c for k, c in v.items() if isinstance(c, str)}
-                tables[sub] = Table(v["header_row"], v["first_row"], v.get("rows", 0), cols)
-            elif isinstance(v, dict) and sub not in ("cells", "labels"):
-                constants[sub] = v
-        sheets[key] = SheetLayout(d["name"], d.get("cells", {}), d.get("labels", {}), tables, constants)
-    return sheets
+    for d in raw.values():  # a table running beside another: same_rows_as = "sheet.table"
+        for v in d.values():
+            if isinstance(v, dict) and "same_rows_as" in v:
+                sheet, table = v["same_rows_as"].split(".")
+                v["rows"] = raw[sheet][table]["rows"]
+    return {key: _sheet(d) for key, d in raw.items()}
 
 
-SHEETS = _load()
+SHEETS = load()
 MASS_SPRING = SHEETS["mass_spring"]

@@ -12,9 +12,6 @@ import numpy as np
 
 UNDER, CRITICAL, OVER = "under-damped", "critically damped", "over-damped"
 
-ROWS = 501  # t = 0, Δt, …, 500·Δt: the paper's rows 13..513
-
-
 CRITICAL_BAND = 1e-12
 """c² − 4mk counts as 0 (critical damping) when |c² − 4mk| ≤ CRITICAL_BAND·4mk.
 
@@ -119,8 +116,9 @@ def energy_bounds(m: float, k: float, u0: float, v0: float) -> tuple[float, floa
     return np.sqrt(u0 * u0 + m * v0 * v0 / k), np.sqrt(v0 * v0 + k * u0 * u0 / m)
 
 
-def times(dt: float, rows: int = ROWS) -> np.ndarray:
-    """t = 0, Δt, 2Δt, … accumulated row by row, as the sheet fills B14 = B13 + Δt down."""
+def times(dt: float, rows: int) -> np.ndarray:
+    """t = 0, Δt, 2Δt, … (`rows` times) accumulated row by row, as the sheet fills the t column
+    down (each row the one above plus Δt)."""
     return np.concatenate(([0.0], np.cumsum(np.full(rows - 1, dt))))
 
 
@@ -181,7 +179,7 @@ class Spring:
     y: np.ndarray
 
 
-def spring(u: float, L0: float = 6.0, S: float = 1.5, N: int = 20) -> Spring:
+def spring(u: float, L0: float, S: float, N: int) -> Spring:
     """Geometry of the spring whose free end is displaced by u.
 
     Ls = (L0 − u) − 3·L0/20, Sy = Ls/(N+1), θ = asin(Sy/S), Sx = S·cos θ (θ clamped to ±π/2 when

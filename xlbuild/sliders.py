@@ -14,6 +14,7 @@ import tomllib
 from dataclasses import dataclass
 
 from .controls import ScrollBar
+from .layout import SHEETS
 from .params import TEMPLATES
 
 LIMIT = 30000  # the largest position Excel allows
@@ -24,12 +25,15 @@ LIMIT = 30000  # the largest position Excel allows
 HOLDS = 1e-12
 
 
-def _load() -> dict:
+def _load() -> tuple[dict, dict]:
+    """The bars by sheet key and name, in helper-row order, and the Animation button."""
     with open(TEMPLATES / "controls.toml", "rb") as f:
-        return tomllib.load(f)
+        raw = tomllib.load(f)
+    button = raw.pop("animation_button")
+    return raw, button
 
 
-SPEC = _load()
+SPEC, BUTTON = _load()
 
 
 @dataclass(frozen=True)
@@ -94,20 +98,26 @@ def exact_position(value: float, divisor: float, shift: int) -> float:
 
 def plan(sheet_key: str, values: dict[str, float]) -> list[Slider]:
     """The sheet's sliders for a build whose controlled values are `values` (key -> value; a
-    'rows' slider takes the row index). Ranges widen to include each value."""
-    spec = SPEC[sheet_key]
+    'rows' slider takes the row index). Ranges widen to include each value. Where each goes is
+    the layout's: the cell it drives, the range it covers, its row of the helper block."""
+    spec, layout = SPEC[sheet_key], SHEETS[sheet_key]
+    helpers = layout.tables["helpers"]
+    keys = list(spec)
+    if len(keys) > helpers.rows:
+        raise ValueError(f"layout.toml: {sheet_key}.helpers has {helpers.rows} rows for "
+                         f"{len(keys)} scroll bars")
+    missing = [k for k in keys if k not in layout.scroll_bars or k not in layout.cells]
+    if missing:
+        raise ValueError(f"layout.toml: no cell or scroll_bars range for {sheet_key} {missing}")
     out = []
-    row = spec["first_row"]
-    for key, s in spec.items():
-        if not isinstance(s, dict) or "cell" not in s:
-            continue
-        helper = f"{spec['helper_col']}{row}"
-        row += 1
+    for i, key in enumerate(keys):
+        s = spec[key]
+        cell, anchor, helper = layout.cells[key], layout.scroll_bars[key], helpers.cell("position", i)
         v = values[key]
         if s.get("rows"):
             n = int(values[f"{key}_rows"])
-            out.append(Slider(key, s["label"], s["cell"], helper, s["anchor"], 1, 0, 0, n - 1,
-                              float(v), rows=True))
+            out.append(Slider(key, s["label"], cell, helper, anchor, 1, 0, 0, n - 1, float(v),
+                              rows=True))
             continue
         lo, hi = min(s["min"], v), max(s["max"], v)
         divisor = 1 / s["step"]
@@ -123,8 +133,8 @@ def plan(sheet_key: str, values: dict[str, float]) -> list[Slider]:
         position = exact_position(v, divisor, shift)
         got = scaled(position, divisor, shift)
         holds = got == v or abs(got - v) <= HOLDS * abs(v)
-        out.append(Slider(key, s["label"], s["cell"], helper, s["anchor"], divisor, shift,
-                          pmin, pmax, position, holds=holds))
+        out.append(Slider(key, s["label"], cell, helper, anchor, divisor, shift, pmin, pmax,
+                          position, holds=holds))
     return out
 
 
@@ -136,17 +146,18 @@ def put(sheet, sheet_key: str, values: dict[str, float]) -> dict[str, Slider]:
     A value no position can hold (a shifted bar absorbs 1e-200 into its offset) gets no bar:
     it is left out of the result, its cell holds the typed value, and its key is listed in
     ``sheet.unbarred`` for the CLI to say so; the other bars keep their rows."""
-    spec = SPEC[sheet_key]
+    cells, helpers = SHEETS[sheet_key].cells, SHEETS[sheet_key].tables["helpers"]
     plan_ = plan(sheet_key, values)
     kept = [s for s in plan_ if s.holds]
     sheet.unbarred.extend(s.key for s in plan_ if not s.holds)
-    sheet.put(spec["title"], f"Scroll-bar positions (0–{LIMIT})", style="label_left")
-    if "note" in spec:
-        sheet.put(spec["note"], "each bar writes its position here; the yellow cell scales it",
+    sheet.put(cells["helper_title"], f"Scroll-bar positions (0–{LIMIT})", style="label_left")
+    if "helper_note" in cells:
+        sheet.put(cells["helper_note"], "each bar writes its position here; the yellow cell scales it",
                   style="text")
-    for s in kept:
-        sheet.put(f"{spec['label_col']}{s.helper[len(spec['helper_col']):]}", s.label, style="label")
-        sheet.put(s.helper, s.position, style="helper")
+    for i, s in enumerate(plan_):
+        if s.holds:
+            sheet.put(helpers.cell("label", i), s.label, style="label")
+            sheet.put(s.helper, s.position, style="helper")
     sheet.scroll_bars.extend(
         ScrollBar(sheet.name, s.anchor, s.helper, s.pmin, s.pmax, 1, max(1, (s.pmax - s.pmin) // 20),
                   s.start, True, f"{s.label} scroll bar") for s in kept)

@@ -17,7 +17,7 @@ import xlsxwriter.worksheet
 from . import charts, controls, output, sliders, vba
 from .layout import MASS_SPRING, SHEETS
 from .params import TEMPLATES, Params
-from .sheets import Sheet, mass_spring, rc, time_state
+from .sheets import Sheet, col_index, mass_spring, rc, time_state
 
 # Fixed so that two builds with the same inputs are byte-identical.
 DOCUMENT_DATE = _dt.datetime(2010, 1, 1)
@@ -46,10 +46,7 @@ STYLES: dict[str, dict] = {
 }
 NA_STYLE = {"font_color": "#BFBFBF"}  # #N/A chart gaps, shown discreetly
 
-# What a page (and a rendered PNG) shows: the paper's cells, the blocks beside them, the charts.
-PRINT_AREAS = {"MassSpring": "A1:AM47", "TimeState": "A1:Z40"}
-
-COLUMN_WIDTHS = {"MassSpring": {"A": 10, "Q": 9, "S": 6}}
+LAYOUTS = {sheet.name: sheet for sheet in SHEETS.values()}  # print area, column widths by sheet
 DEFAULT_WIDTH = 8.43  # Excel's default column width, in characters
 
 
@@ -74,7 +71,7 @@ def build(params: Params | None = None, axes: charts.Axes | None = None) -> list
     return [ms, time_state.build(params, ms)]
 
 
-BUTTON = sliders.SPEC["animation_button"]
+BUTTON = sliders.BUTTON
 VBA_SOURCE = TEMPLATES / "vba" / "Animation.bas"
 
 
@@ -87,27 +84,53 @@ def package(sheets: list[Sheet], macros: bool = False) -> bytes:
     found: list[controls.Control] = [bar for sheet in sheets for bar in sheet.scroll_bars]
     if macros:
         found = [replace(bar, macro=BUTTON["on_scroll"]) for bar in found]
-        found.append(controls.Button(BUTTON["sheet"], BUTTON["cell"], BUTTON["caption"],
+        found.append(controls.Button(MASS_SPRING.name, MASS_SPRING.cells["button"], BUTTON["caption"],
                                      BUTTON["macro"], BUTTON["width"], BUTTON["height"],
                                      f"{BUTTON['caption']} button"))
     return controls.add_controls(buf.getvalue(), found) if found else buf.getvalue()
 
 
 def animation_macro(sheets: list[Sheet]) -> str:
-    """templates/vba/Animation.bas with the workbook's own formulas filled in (ResetAnimation
-    puts them back after Animate has overwritten them with values)."""
+    """templates/vba/Animation.bas with the layout's sheets, ranges, rows and columns and the
+    workbook's own formulas filled in (ResetAnimation puts them back after Animate has
+    overwritten them with values)."""
     ms, ts = sheets[0], sheets[1]
-    ms_tab, ts_tab = MASS_SPRING.tables["table"], SHEETS["time_state"].tables["table"]
+    TS = SHEETS["time_state"]
+    ms_tab, ts_tab = MASS_SPRING.tables["table"], TS.tables["table"]
     formulas = {
         "time": ms.content(MASS_SPRING.cells["time"]), "flag": ms.content(MASS_SPRING.cells["flag"]),
         **{n: ms.content(ms_tab.cell(n, 0)) for n in ("anim_u", "anim_state_u", "anim_state_v")},
-        **{f"state_{a}": ts.content(ts_tab.cell(f"anim_{a}", 0)) for a in "xyz"},
+        **{f"anim_{a}": ts.content(ts_tab.cell(f"anim_{a}", 0)) for a in "xyz"},
     }
     missing = [k for k, v in formulas.items() if not isinstance(v, str)]
     if missing:
         raise ValueError(f"no formula for {missing} in the sheets")
-    vba_text = {k: v.replace('"', '""') for k, v in formulas.items()}
-    return VBA_SOURCE.read_text(encoding="cp1252").format_map(vba_text)
+    fill = {f"formula_{k}": v.replace('"', '""') for k, v in formulas.items()}
+    fill.update(_vba_places(ms_tab, ("t", "u", "v", "anim_u", "anim_state_u", "anim_state_v")))
+    fill.update(_vba_places(ts_tab, ("x", "y", "z", "anim_x", "anim_y", "anim_z")))
+    for name in ("time", "flag"):
+        row, col = rc(MASS_SPRING.cells[name])
+        fill.update({f"{name}_cell": MASS_SPRING.cells[name], f"{name}_row": row + 1,
+                     f"{name}_col": col + 1})
+    for name, tab, first, last in (("tuv", ms_tab, "t", "v"), ("anim_state", ms_tab, "anim_state_u",
+                                   "anim_state_v"), ("anim_xyz", ts_tab, "anim_x", "anim_z")):
+        a, b = tab.cell(first, 0), tab.cell(last, tab.rows - 1)
+        fill.update({name: f"{a}:{b}", f"{name}_first": a, f"{name}_last": b})
+    fill["xyz_cols"] = f"{ts_tab.columns['x']}:{ts_tab.columns['z']}"
+    fill["anim_xyz_cols"] = f"{ts_tab.columns['anim_x']}:{ts_tab.columns['anim_z']}"
+    fill.update(ms=MASS_SPRING.name, ts=TS.name, first_row=ms_tab.first_row, last_row=ms_tab.last_row)
+    if (ts_tab.first_row, ts_tab.last_row) != (ms_tab.first_row, ms_tab.last_row):
+        raise ValueError("layout.toml: the macro copies TimeState's rows beside MassSpring's")
+    return VBA_SOURCE.read_text(encoding="cp1252").format_map(fill)
+
+
+def _vba_places(tab, names) -> dict:
+    """Each column's span ('F13:F513'), first and last cell, and number (Cells(row, 6))."""
+    out = {}
+    for n in names:
+        out.update({n: tab.span(n), f"{n}_first": tab.cell(n, 0), f"{n}_last": tab.cell(n, tab.rows - 1),
+                    f"{n}_col": col_index(tab.columns[n]) + 1})
+    return out
 
 
 def write(sheets: list[Sheet], target, macros: bool = False) -> None:
@@ -127,7 +150,8 @@ def write(sheets: list[Sheet], target, macros: bool = False) -> None:
         ws = wb.add_worksheet(sheet.name, worksheet_class=_Worksheet)
         if macros:
             ws.set_vba_name(f"Sheet{i + 1}")
-        widths = dict(COLUMN_WIDTHS.get(sheet.name, {}))
+        layout = LAYOUTS[sheet.name]
+        widths = dict(layout.column_widths)
         for col, width in sheet.column_widths.items():  # the numbers' own
             widths[col] = max(widths.get(col, DEFAULT_WIDTH), width)
         for col, width in sorted(widths.items()):
@@ -145,7 +169,7 @@ def write(sheets: list[Sheet], target, macros: bool = False) -> None:
         for span in sheet.na_ranges:
             ws.conditional_format(span, {"type": "errors", "format": wb.add_format(NA_STYLE)})
         charts.add(wb, ws, sheet)
-        ws.print_area(PRINT_AREAS.get(sheet.name, "A1:Z40"))
+        ws.print_area(layout.print_area)
         ws.set_landscape()
         ws.fit_to_pages(1, 1)
     wb.close()

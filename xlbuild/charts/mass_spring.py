@@ -15,8 +15,7 @@ from ..layout import MASS_SPRING as L
 from . import BLUE, GREY, ORANGE, Axes, axis, line_series, nice_bound, symmetric_bound, tick_step
 
 SHEET = L.name
-ANCHOR = "U2"  # right of every paper cell and of the beyond-the-paper blocks (Q:S)
-# (x offset, y offset, width, height) in pixels from ANCHOR
+# (x offset, y offset, width, height) in pixels from the layout's chart cell
 PLACES = {
     "time": (0, 0, 520, 280),
     "state": (530, 0, 330, 280),
@@ -37,7 +36,7 @@ def _chart(workbook, title: str, plot: dict = PLOT):
 def _insert(worksheet, chart, place: str) -> None:
     x, y, w, h = PLACES[place]
     chart.set_size({"width": w, "height": h})
-    worksheet.insert_chart(ANCHOR, chart, {"x_offset": x, "y_offset": y, "object_position": 3})
+    worksheet.insert_chart(L.cells["chart"], chart, {"x_offset": x, "y_offset": y, "object_position": 3})
 
 
 def add(workbook, worksheet, sheet) -> None:

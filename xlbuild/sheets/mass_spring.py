@@ -106,35 +106,48 @@ SLIDER_NOTE = ("Move a scroll bar to change m, c, k, u₀, v₀ or the time t; t
 
 
 def build(p: Params) -> MassSpringSheet:
-    """All cells of MassSpring for parameters `p`."""
+    """All cells of MassSpring for parameters `p`, block by block as a student reads them."""
     sh = Sheet(L.name)
-    c = L.cells
-    tab, vert = L.tables["table"], L.tables["vertices"]
-    geo = L.constants["spring"]
-    sh.put("A2", SLIDER_NOTE, style="text")
+    tab = L.tables["table"]
+    bars, p = _inputs(sh, p)
+    _derived(sh, p)
+    t = model.times(p.dt, tab.rows)
+    u, v = model.motion(p.m, p.c, p.k, p.u0, p.v0, t)
+    now, flag, warning = _current_time(sh, p, bars["time"], t)
+    energy = _table(sh, t, u, v, p, now, flag)
+    spring = _spring(sh, p, u, now)
+    _column_widths(sh, t, u, v, energy)
+    return sh.result(MassSpringSheet, params=p, warning=warning, t=t, u=u, v=v, energy=energy,
+                     now=now, flag=flag, spring=spring)
+
+
+def _inputs(sh: Sheet, p: Params) -> tuple[dict[str, sliders.Slider], Params]:
+    """The note, the scroll bars with their helper block, the labels, and the parameter cells
+    (scroll-bar formulas such as C4 = L41/10; Δt a plain value). Returns the bars and the
+    parameters as the sheet holds them (a bar's value, to its last bit)."""
+    c, tab = L.cells, L.tables["table"]
+    sh.put(c["note"], SLIDER_NOTE, style="text")
     bars = sliders.put(sh, "mass_spring", {**vars(p), "time": tab.rows - 1, "time_rows": tab.rows})
     p = replace(p, **{k: b.value() for k, b in bars.items() if not b.rows})
-
-    sections = {"B3", "I3", "I6", "K11", "K12", "Q3", "Q11"}  # block titles: read left to right
     for cell, text in L.labels.items():
-        style = "title" if cell == "A1" else "label_left" if cell in sections else "label"
-        sh.put(cell, text, style=style)
-
-    # parameters and initial conditions: scroll-bar formulas (C4 = L41/10), Δt a plain value
+        sh.put(cell, text, style=L.label_style(cell))
     for name in ("m", "c", "k", "u0", "v0", "dt"):
         if name in bars:
             sh.put(c[name], bars[name].formula(), getattr(p, name), "input")
         else:
             sh.put(c[name], getattr(p, name), style="input")
+    return bars, p
 
-    m_, c_, k_, u0, v0, dt = (c[n] for n in ("m", "c", "k", "u0", "v0", "dt"))
+
+def _derived(sh: Sheet, p: Params) -> None:
+    """ω and α (C7, E7), and beyond the paper the block that branches every formula: c² − 4mk,
+    ω₀, ζ, the period, the regime, β, λ₁ and λ₂."""
+    c = L.cells
+    m_, c_, k_ = (c[n] for n in ("m", "c", "k"))
     d = model.discriminant(p.m, p.c, p.k)
-    w, a = model.omega(p.m, p.c, p.k), model.alpha(p.m, p.c)
-    b = model.beta(p.m, p.c, p.k)
-    sh.put(c["omega"], f"=IF({c['disc']}<0,SQRT(4*{m_}*{k_}-{c_}*{c_})/(2*{m_}),0)", w, "omega")
-    sh.put(c["alpha"], f"={c_}/(2*{m_})", a, "alpha")
-
-    # derived quantities, beyond the paper
+    sh.put(c["omega"], f"=IF({c['disc']}<0,SQRT(4*{m_}*{k_}-{c_}*{c_})/(2*{m_}),0)",
+           model.omega(p.m, p.c, p.k), "omega")
+    sh.put(c["alpha"], f"={c_}/(2*{m_})", model.alpha(p.m, p.c), "alpha")
     band = f"{model.CRITICAL_BAND:.0E}"  # round-off: every program on the same side of 0
     sh.put(c["disc"], f"=IF(ABS({c_}*{c_}-4*{m_}*{k_})<={band}*4*{m_}*{k_},0,{c_}*{c_}-4*{m_}*{k_})",
            d, "derived")
@@ -146,31 +159,33 @@ def build(p: Params) -> MassSpringSheet:
     sh.put(c["regime"],
            f'=IF({c["disc"]}<0,"{model.UNDER}",IF({c["disc"]}=0,"{model.CRITICAL}","{model.OVER}"))',
            model.regime(p.m, p.c, p.k), "text")
-    sh.put(c["beta"], f"=SQRT(MAX({c['disc']},0))/(2*{m_})", b, "derived")
+    sh.put(c["beta"], f"=SQRT(MAX({c['disc']},0))/(2*{m_})", model.beta(p.m, p.c, p.k), "derived")
     l1, l2 = model.roots(p.m, p.c, p.k) if d >= 0 else ("complex", "complex")
     sh.put(c["lambda1"], f'=IF({c["disc"]}<0,"complex",-{k_}/{m_}/({c["alpha"]}+{c["beta"]}))',
            l1, "derived")
     sh.put(c["lambda2"], f'=IF({c["disc"]}<0,"complex",-({c["alpha"]}+{c["beta"]}))',
            l2, "derived")
 
-    # the table: t, u(t), v(t), rows 13..513
-    t = model.times(p.dt, tab.rows)
-    u, v = model.motion(p.m, p.c, p.k, p.u0, p.v0, t)
-    last = tab.cell("t", tab.rows - 1)
 
-    # the current time (default: the last row) and the animation flag
-    now_row = int(bars["time"].position)
-    now = t[now_row]
-    sh.put(c["time"], bars["time"].formula(tab.span("t")), now, "time")
+def _current_time(sh: Sheet, p: Params, bar: sliders.Slider, t: np.ndarray):
+    """The current time (the t row's scroll bar; by default the last row), the animation flag,
+    and beside Δt the live warning when Δt cannot show the motion. Returns the three values."""
+    c, tab = L.cells, L.tables["table"]
+    last = tab.cell("t", tab.rows - 1)
+    now = t[int(bar.position)]
+    sh.put(c["time"], bar.formula(tab.span("t")), now, "time")
     flag = 1 if now < t[-1] else 0
     sh.put(c["flag"], f"=IF({c['time']}<{last},1,0)", flag, "flag")
-
-    # beside Δt: a live warning when Δt cannot show the motion (follows the scroll bars)
     warning = model.sampling_warning(p.m, p.c, p.k, p.dt, float(t[-1]))
     sh.put(c["dt_warning"], _warning_formula(absolute(last)), warning or "", "warning")
+    return now, flag, warning
 
-    tref, fref = L.ref("time"), L.ref("flag")
-    dtref = L.ref("dt")
+
+def _table(sh: Sheet, t, u, v, p: Params, now: float, flag: int) -> Energy:
+    """The rows t, u(t), v(t), the animated copies (#N/A beyond the current time or while the
+    flag is 0) and the energies: one formula text per column, filled down."""
+    tab = L.tables["table"]
+    tref, fref, dtref = L.ref("time"), L.ref("flag"), L.ref("dt")
     show = t <= now if flag == 1 else np.zeros(tab.rows, dtype=bool)
     # one formula text per column, with {r} for the row (and {p} for the row above)
     cols = dict(tab.columns)
@@ -204,9 +219,17 @@ def build(p: Params) -> MassSpringSheet:
                 cells.append(Cell(row, index["t"], 0.0, None, "table"))
                 continue
             cells.append(Cell(row, index[name], tpl.format(r=r, p=r - 1), values[name], "table"))
+    sh.na_ranges.extend(tab.span(n) for n in ("anim_u", "anim_state_u", "anim_state_v"))
+    return Energy(ek, ep, energy)
 
-    # the spring at the current time (figures 9 and 11)
-    row = current_row(now, p.dt, tab.rows)  # what L21's INDEX(…, ROUND(C9/Δt)+1) picks
+
+def _spring(sh: Sheet, p: Params, u: np.ndarray, now: float) -> model.Spring:
+    """The spring at the current time (figures 9 and 11): its geometry parameters, the
+    displacement of the row L21's INDEX(…, ROUND(C9/Δt)+1) picks, and the vertex table."""
+    c, tab, vert = L.cells, L.tables["table"], L.tables["vertices"]
+    geo = L.constants["spring"]
+    dt = c["dt"]
+    row = current_row(now, p.dt, tab.rows)
     s = model.spring(float(u[row]), geo["L0"], geo["S"], geo["N"])
     L0, S, N, u_now = c["L0"], c["S"], c["N"], c["u_now"]
     sh.put(L0, geo["L0"], style="input")
@@ -242,15 +265,14 @@ def build(p: Params) -> MassSpringSheet:
                 sh.put(cell, content, float(value), "geometry")
             else:
                 sh.put(cell, content, style="geometry")
+    return s
 
-    # the table's columns wide enough for their largest number in the "0.00" format, so that a
-    # large motion shows its digits, not ###
+
+def _column_widths(sh: Sheet, t, u, v, energy: Energy) -> None:
+    """The table's columns wide enough for their largest number in the "0.00" format, so that a
+    large motion shows its digits, not ###."""
+    cols = L.tables["table"].columns
     numbers = {"t": t, "u": u, "v": v, "anim_u": u, "anim_state_u": u, "anim_state_v": v,
-               "kinetic": ek, "potential": ep, "energy": energy}
-    widths = {cols[n]: max(len(f"{x:.2f}") for x in (np.min(a), np.max(a))) + 1.5
-              for n, a in numbers.items()}
-    anim = [tab.span(n) for n in ("anim_u", "anim_state_u", "anim_state_v")]
-    sh.column_widths.update(widths)
-    sh.na_ranges.extend(anim)
-    return sh.result(MassSpringSheet, params=p, warning=warning, t=t, u=u, v=v,
-                     energy=Energy(ek, ep, energy), now=now, flag=flag, spring=s)
+               "kinetic": energy.kinetic, "potential": energy.potential, "energy": energy.total}
+    sh.column_widths.update({cols[n]: max(len(f"{x:.2f}") for x in (np.min(a), np.max(a))) + 1.5
+                             for n, a in numbers.items()})

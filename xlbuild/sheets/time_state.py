@@ -165,19 +165,54 @@ def axis_lengths(p: Params, t_end: float) -> tuple[float, float, float]:
 def build(p: Params, mass_spring: MassSpringSheet) -> TimeStateSheet:
     """All cells of TimeState for parameters `p`, given the built MassSpring sheet."""
     sh = Sheet(NAME)
-    c = L.cells
-    tab = L.tables["table"]
-    ms_tab = MS.tables["table"]
+    tab, ms_tab = L.tables["table"], MS.tables["table"]
     assert tab.rows == ms_tab.rows, "layout.toml: TimeState's table must span MassSpring's rows"
+    _labels(sh)
+    t_end = float(mass_spring.t[-1])
+    angles, s = _inputs(sh, p, t_end)
+    T = _matrices(sh, angles)
+    S = _scale_matrix(sh, s)
+    tuv = np.column_stack([mass_spring.t, mass_spring.u, mass_spring.v])
+    projection = mmult(mmult(tuv, S), T)
+    points, axis_projection = _axes(sh, p, t_end, S, T)
+    rv, ru, rt, tt, ss = (block(L.cells[n]) for n in ("Rv", "Ru", "Rt", "T", "S"))
+    source = _source()
+    pts = block(L.cells["axis_points"], 6, 3)
+    sh.arrays.extend([
+        ArrayFormula(L.cells["T"], f"{{=MMULT(MMULT({rv},{ru}),{rt})}}", T, "rotation"),
+        ArrayFormula(tab.cell("x", 0), f"{{=MMULT(MMULT({source},{ss}),{tt})}}", projection,
+                     "projection"),
+        ArrayFormula(L.cells["axis_projection"], f"{{=MMULT(MMULT({pts},{ss}),{tt})}}",
+                     axis_projection, "axes"),
+    ])
+    _animated_copy(sh, mass_spring, projection)
+    return sh.result(TimeStateSheet, angles=tuple(angles), scale=s, T=T, S=S,
+                     projection=projection, axis_points=points,
+                     axis_projection=axis_projection, flag=mass_spring.flag, now=mass_spring.now)
 
+
+def _source() -> str:
+    """MassSpring's t, u, v columns, the rows the projection multiplies."""
+    ms_tab = MS.tables["table"]
+    return f"{MS.name}!{ms_tab.cell('t', 0)}:{ms_tab.cell('v', ms_tab.rows - 1)}"
+
+
+def _labels(sh: Sheet) -> None:
+    """The labels, and the notes that say what the array formulas are over."""
+    tab = L.tables["table"]
     for cell, text in L.labels.items():
-        sh.put(cell, text, style="title" if cell == "A1" else "label")
+        sh.put(cell, text, style=L.label_style(cell))
+    source = _source()
+    projection_span = f"{tab.cell('x', 0)}:{tab.cell('z', tab.rows - 1)}"
     for cell, text in L.constants["notes"].items():
-        sh.put(cell, text, style="text")
+        sh.put(cell, text.format(source=source, projection=projection_span), style="text")
 
-    # the angles (reduced to one turn) and the time-scale factor: inputs a student changes
-    t, u, v = mass_spring.t, mass_spring.u, mass_spring.v
-    t_end = float(t[-1])
+
+def _inputs(sh: Sheet, p: Params, t_end: float) -> tuple[list[float], float]:
+    """The angles (reduced to one turn, on scroll bars where a bar can hold them) and the
+    time-scale factor: the inputs a student changes. Returns the angles and s as the sheet
+    holds them."""
+    c = L.cells
     names = ("theta_v", "theta_u", "theta_t")
     typed = {n: reduce_angle(getattr(p, n)) for n in names}
     bars = sliders.put(sh, "time_state", typed)
@@ -189,44 +224,43 @@ def build(p: Params, mass_spring: MassSpringSheet) -> TimeStateSheet:
         else:  # no bar can hold it (sliders.put): the typed angle
             sh.put(c[name], value, style="input")
     sh.put(c["scale"], s, style="input")
+    return angles, s
 
-    # Rv, Ru, Rt: the paper's entries, cos/sin of RADIANS(angle); 0 and 1 as plain numbers
+
+def _matrices(sh: Sheet, angles: list[float]) -> np.ndarray:
+    """Rv, Ru, Rt: the paper's entries, cos/sin of RADIANS(angle), 0 and 1 as plain numbers.
+    Returns T = Rv × Ru × Rt."""
     mats = {}
     for name, angle, degrees in zip(("Rv", "Ru", "Rt"), ("theta_v", "theta_u", "theta_t"), angles):
         mats[name] = matrix(name, degrees)
         a = f"RADIANS({L.ref(angle)})"
         for i, row in enumerate(PAPER_MATRICES[name]):
             for j, entry in enumerate(row):
-                cell, value = offset(c[name], i, j), float(mats[name][i, j])
+                cell, value = offset(L.cells[name], i, j), float(mats[name][i, j])
                 if isinstance(entry, str):
                     sh.put(cell, FORMULAS[entry].format(a=a), value, "derived")
                 else:
                     sh.put(cell, value, style="derived")
-    Rv, Ru, Rt = mats["Rv"], mats["Ru"], mats["Rt"]
+    return mmult(mmult(mats["Rv"], mats["Ru"]), mats["Rt"])
 
-    # S = diag(s, 1, 1): its corner is the scale cell
+
+def _scale_matrix(sh: Sheet, s: float) -> np.ndarray:
+    """S = diag(s, 1, 1), its corner the scale cell."""
     S = np.diag([s, 1.0, 1.0])
     for i in range(3):
         for j in range(3):
-            cell = offset(c["S"], i, j)
+            cell = offset(L.cells["S"], i, j)
             if i == j == 0:
                 sh.put(cell, f"={L.ref('scale')}", s, "derived")
             else:
                 sh.put(cell, float(S[i, j]), style="derived")
+    return S
 
-    # T = Rv × Ru × Rt, and the projection [x' y' z'] = [t u v] × S × T
-    T = mmult(mmult(Rv, Ru), Rt)
-    rv, ru, rt, tt, ss = (block(c[n]) for n in ("Rv", "Ru", "Rt", "T", "S"))
-    tuv = np.column_stack([t, u, v])
-    projection = mmult(mmult(tuv, S), T)
-    source = f"{MS.name}!{ms_tab.cell('t', 0)}:{ms_tab.cell('v', ms_tab.rows - 1)}"
-    first = tab.cell("x", 0)
-    arrays = [
-        ArrayFormula(c["T"], f"{{=MMULT(MMULT({rv},{ru}),{rt})}}", T, "rotation"),
-        ArrayFormula(first, f"{{=MMULT(MMULT({source},{ss}),{tt})}}", projection, "projection"),
-    ]
 
-    # the t, u, v axes: origin and end of each, projected by the same formula as the curve
+def _axes(sh: Sheet, p: Params, t_end: float, S: np.ndarray, T: np.ndarray):
+    """The t, u, v axes the chart draws: origin and end of each as (t, u, v) points (the t axis
+    runs to MassSpring's last time). Returns the points and their projection."""
+    ms_tab = MS.tables["table"]
     lengths = axis_lengths(p, t_end)
     points = np.zeros((6, 3))
     for axis in range(3):
@@ -234,20 +268,20 @@ def build(p: Params, mass_spring: MassSpringSheet) -> TimeStateSheet:
     last_t = f"{MS.name}!{absolute(ms_tab.cell('t', ms_tab.rows - 1))}"
     for i in range(6):
         for j in range(3):
-            cell = offset(c["axis_points"], i, j)
-            if i == 1 and j == 0:  # the t axis runs to the last time of MassSpring
+            cell = offset(L.cells["axis_points"], i, j)
+            if i == 1 and j == 0:
                 sh.put(cell, f"={last_t}", float(points[i, j]), "derived")
             else:
                 sh.put(cell, float(points[i, j]), style="input" if points[i, j] else "derived")
-    axis_projection = mmult(mmult(points, S), T)
-    pts = block(c["axis_points"], 6, 3)
-    arrays.append(ArrayFormula(c["axis_projection"], f"{{=MMULT(MMULT({pts},{ss}),{tt})}}",
-                               axis_projection, "axes"))
+    return points, mmult(mmult(points, S), T)
 
-    # the animated copy: the projection up to the current time while the flag is 1
-    flag, now = mass_spring.flag, mass_spring.now
+
+def _animated_copy(sh: Sheet, mass_spring: MassSpringSheet, projection: np.ndarray) -> None:
+    """The projection up to the current time while MassSpring's flag is 1, #N/A elsewhere."""
+    tab, ms_tab = L.tables["table"], MS.tables["table"]
+    t, flag, now = mass_spring.t, mass_spring.flag, mass_spring.now
     show = t <= now if flag == 1 else np.zeros(tab.rows, dtype=bool)
-    t_row = f"{MS.name}!{ms_tab.columns['t']}{{r}}"  # MassSpring!B13, B14, …
+    t_row = f"{MS.name}!{ms_tab.columns['t']}{{m}}"  # MassSpring!B13, B14, …: its own rows
     cond = f"AND({MS.qualified('flag')}=1,{t_row}<={MS.qualified('time')})"
     cells = sh.cells
     for name, src, k in (("anim_x", "x", 0), ("anim_y", "y", 1), ("anim_z", "z", 2)):
@@ -256,10 +290,5 @@ def build(p: Params, mass_spring: MassSpringSheet) -> TimeStateSheet:
         for i in range(tab.rows):
             r = tab.first_row + i
             value = float(projection[i, k]) if show[i] else NA
-            cells.append(Cell(r - 1, col, text.format(r=r), value, "table"))
-
-    sh.arrays.extend(arrays)
+            cells.append(Cell(r - 1, col, text.format(r=r, m=ms_tab.first_row + i), value, "table"))
     sh.na_ranges.append(f"{tab.cell('anim_x', 0)}:{tab.cell('anim_z', tab.rows - 1)}")
-    return sh.result(TimeStateSheet, angles=tuple(angles), scale=s, T=T, S=S,
-                     projection=projection, axis_points=points,
-                     axis_projection=axis_projection, flag=flag, now=now)
