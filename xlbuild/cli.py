@@ -72,8 +72,20 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--macros", action=_Once, nargs=0, const=True, default=False,
                    help="write the .xlsm variant with the Animation button "
                    "(default output mass_spring.xlsm)")
+    p.add_argument("--exercise", action=_Once, nargs=0, const=True, default=False,
+                   help="write the exercise: the chosen tasks' cells empty for the students to fill "
+                   "in, and a Tasks sheet of self-checks (default output mass_spring_exercise.xlsx)")
+    p.add_argument("--tasks", action=_Once, metavar="LIST", default=None,
+                   help="with --exercise, the tasks left to the students, separated by commas "
+                   "(default: all): " + ", ".join(_task_names()))
     p.add_argument("--version", action="version", version=f"xlbuild {__version__}")
     return p
+
+
+def _task_names() -> list[str]:
+    from .exercise import BY_NAME
+
+    return list(BY_NAME)
 
 
 def _join_values(p: argparse.ArgumentParser, argv: list[str]) -> list[str]:
@@ -102,17 +114,25 @@ def main(argv: list[str] | None = None) -> int:
     p = parser()
     args = p.parse_args(_join_values(p, sys.argv[1:] if argv is None else argv))
     default = "mass_spring.xlsm" if args.macros else "mass_spring.xlsx"
+    if args.exercise:
+        default = default.replace("mass_spring", "mass_spring_exercise")
     try:
         values = {n: check(n, getattr(args, n)) for n in SPECS if getattr(args, n) is not None}
         params = Params(**values)
         bounds = {f"{n}_max": _axis(n, getattr(args, f"{n}_axis")) for n, _, _ in AXES}
         out = output.check(default if args.output is None else args.output, args.macros)
-    except ParameterError as e:
+        tasks, added = _tasks(args, out)
+    except (ParameterError, ValueError) as e:
         return _fail(str(e))
 
     from . import charts, model, workbook  # after validation: bad input costs no NumPy import
 
-    sheets = workbook.build(params, charts.Axes(**bounds))
+    if args.exercise:
+        from . import exercise
+
+        sheets = exercise.build(params, tasks, charts.Axes(**bounds))
+    else:
+        sheets = workbook.build(params, charts.Axes(**bounds))
     data = workbook.package(sheets, macros=out.suffix.lower() == ".xlsm")
     try:  # only writing is guarded: an OSError while building is a bug, and keeps its traceback
         output.write_atomic(out, data)
@@ -126,10 +146,31 @@ def main(argv: list[str] | None = None) -> int:
         print(f"xlbuild: warning: --{key.replace('_', '-')} {getattr(params, key):g} is finer "
               "than its scroll bar's steps: the cell holds it as typed, with no scroll bar",
               file=sys.stderr)
-    if built.warning:
-        print(f"xlbuild: warning: {built.warning} ({_sampling(p, float(built.t[-1]))})",
-              file=sys.stderr)
+    if added:
+        print(f"xlbuild: note: --tasks takes {', '.join(added)} along (their formulas need the "
+              "chosen tasks' cells)", file=sys.stderr)
+    warning = model.sampling_warning(p.m, p.c, p.k, p.dt, float(built.t[-1]))  # the whole table's
+    if warning:
+        print(f"xlbuild: warning: {warning} ({_sampling(p, float(built.t[-1]))})", file=sys.stderr)
     return 0
+
+
+def _tasks(args, out):
+    """The exercise's tasks and the ones a chosen task takes along; refuses --tasks without
+    --exercise, and the exercise as .xlsm (its macro would overwrite the students' formulas)."""
+    if not args.exercise:
+        if args.tasks is not None:
+            raise ParameterError("--tasks needs --exercise")
+        return (), ()
+    if out.suffix.lower() == ".xlsm":
+        raise ParameterError("--exercise writes .xlsx only for now: the Animation macro would "
+                             "overwrite the students' own formulas (see README)")
+    from .exercise import TaskError, choose
+
+    try:
+        return choose(args.tasks)
+    except TaskError as e:
+        raise ParameterError(str(e)) from None
 
 
 def _sampling(p, t_end: float) -> str:

@@ -64,13 +64,14 @@ def beta(m: float, c: float, k: float) -> float:
 def roots(m: float, c: float, k: float) -> tuple[float, float]:
     """The real roots λ1 = −α + β and λ2 = −α − β, both negative when over-damped.
 
-    λ1 is written −(k/m)/(α + β), equal to −α + β but free of cancellation when β ≈ α.
+    λ1 is written −2k/(c + 2mβ), equal to −α + β but free of cancellation when β ≈ α, and
+    λ2 = −(c + 2mβ)/(2m): from m, c, k and β alone, as the sheet writes them.
     Defined only when c² ≥ 4mk (under-damped roots are complex).
     """
     if discriminant(m, c, k) < 0:
         raise ValueError("under-damped: the roots are complex")
-    a, b = alpha(m, c), beta(m, c, k)
-    return -k / m / (a + b), -(a + b)
+    s = c + 2 * m * beta(m, c, k)
+    return -2 * k / s, -s / (2 * m)
 
 
 def decay_time(m: float, c: float, k: float) -> float:
@@ -79,9 +80,9 @@ def decay_time(m: float, c: float, k: float) -> float:
 
 
 def period(m: float, c: float, k: float) -> float | None:
-    """2π/ω when the mass oscillates, else None."""
-    w = omega(m, c, k)
-    return 2 * np.pi / w if w else None
+    """2π/ω = 4πm/√(4mk − c²) when the mass oscillates, else None."""
+    d = discriminant(m, c, k)
+    return float(4 * np.pi * m / np.sqrt(-d)) if d < 0 else None
 
 
 COARSE = "Δt is too coarse to show the motion: make Δt smaller"
@@ -94,12 +95,15 @@ DECAYED = 3  # … unless it outlasts the decay: e^(−3) is 5 % of the start
 
 def sampling_warning(m: float, c: float, k: float, dt: float, t_end: float) -> str | None:
     """COARSE when Δt cannot show the motion, SHORT when the table ends before it shows, else
-    None. The sheet's warning cell writes the same tests as a formula (sheets/mass_spring.py)."""
+    None; None too for a table that ends at 0 (the exercise's empty t column). The sheet's
+    warning cell writes the same tests as a formula (sheets/mass_spring.py)."""
+    if t_end == 0:
+        return None
     T = period(m, c, k)
     if T is not None:
         if T < ROWS_PER_PERIOD * dt:
             return COARSE
-        if t_end < T / TABLE_FRACTION and t_end * alpha(m, c) < DECAYED:
+        if t_end < T / TABLE_FRACTION and t_end * c < DECAYED * 2 * m:  # α·t_end < DECAYED
             return SHORT
         return None
     tau = decay_time(m, c, k)

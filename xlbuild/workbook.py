@@ -43,7 +43,13 @@ STYLES: dict[str, dict] = {
     "projection": {"num_format": "0.00"},
     "axes": {"num_format": "0.00"},
     "helper": {"num_format": "0", "font_color": "#7F7F7F", "border": 1, "border_color": "#BFBFBF"},
+    # the exercise: a cell the student fills in, the Tasks sheet's texts and its checks
+    "todo": {"bg_color": "#FCE4D6", "border": 4, "border_color": "#C65911"},
+    "wrap": {"text_wrap": True, "valign": "top"},
+    "check": {"num_format": '[=1]"✓";[=0]"✗";General', "bold": True, "align": "center",
+              "font_size": 14, "border": 1},
 }
+CHECK_COLOURS = {1: "#1E7B34", 0: "#C00000"}  # ✓ green, ✗ red (the symbols differ too)
 NA_STYLE = {"font_color": "#BFBFBF"}  # #N/A chart gaps, shown discreetly
 
 LAYOUTS = {sheet.name: sheet for sheet in SHEETS.values()}  # print area, column widths by sheet
@@ -160,12 +166,20 @@ def write(sheets: list[Sheet], target, macros: bool = False) -> None:
             fmt = formats.get(cell.style)
             if cell.is_formula:
                 ws.write_formula(cell.row, cell.col, cell.content, fmt, cell.value)
+            elif cell.content is None:
+                ws.write_blank(cell.row, cell.col, None, fmt)
             elif isinstance(cell.content, str):
                 ws.write_string(cell.row, cell.col, cell.content, fmt)
             else:
                 ws.write_number(cell.row, cell.col, cell.content, fmt)
         for block in sheet.arrays:
             _write_array(ws, block, formats[block.style])
+            if block.style == "check":
+                for value, colour in CHECK_COLOURS.items():
+                    ws.conditional_format(block.span, {"type": "cell", "criteria": "==", "value": value,
+                                                       "format": wb.add_format({"font_color": colour})})
+        for name, ref in sheet.defined_names.items():
+            wb.define_name(name, f"={ref}")
         for span in sheet.na_ranges:
             ws.conditional_format(span, {"type": "errors", "format": wb.add_format(NA_STYLE)})
         charts.add(wb, ws, sheet)
@@ -185,7 +199,8 @@ def _write_array(ws, block, fmt) -> None:
     """
     values = block.values
     r0, c0 = rc(block.first)
-    ws.write_array_formula(block.span, block.formula, fmt, float(values[0, 0]))
+    first = values[0, 0]
+    ws.write_array_formula(block.span, block.formula, fmt, first if isinstance(first, str) else float(first))
     for i in range(values.shape[0]):
         for j in range(values.shape[1]):
             if i or j:

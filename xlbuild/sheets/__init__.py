@@ -11,11 +11,12 @@ from ..address import col_index, col_name, rc  # noqa: F401  (the sheet modules'
 
 @dataclass(frozen=True, slots=True)
 class Cell:
-    """One cell to write: a number, a text, or a formula ('=…') with the value it computes."""
+    """One cell to write: a number, a text, a formula ('=…') with the value it computes, or None:
+    an empty cell with only its style (the exercise's to-do cells)."""
 
     row: int
     col: int
-    content: float | str
+    content: float | str | None
     value: float | str | None = None  # the cached result of a formula
     style: str | None = None  # a key of workbook.STYLES
 
@@ -37,6 +38,7 @@ class Sheet:
     arrays: list = field(default_factory=list)  # sheets.time_state.ArrayFormula
     na_ranges: list[str] = field(default_factory=list)
     column_widths: dict[str, float] = field(default_factory=dict)
+    defined_names: dict[str, str] = field(default_factory=dict)  # workbook-level name -> cell here
 
     def result(self, cls, **fields):
         """This sheet's cells and parts as a `cls` (a Sheet subclass) with its own `fields`."""
@@ -55,6 +57,19 @@ class Sheet:
                 cell = grid.get((r, c))
                 v = None if cell is None else cell.value if cell.is_formula else cell.content
                 out.append(None if isinstance(v, str) else float(v) if v is not None else None)
+        return out
+
+    def cached(self, span: str) -> list:
+        """What a range holds as a file caches it, row by row: a number, a text (an error such
+        as '#N/A' included), or None for an empty cell."""
+        first, _, last = span.partition(":")
+        (r0, c0), (r1, c1) = rc(first), rc(last or first)
+        grid = self._grid()
+        out = []
+        for r in range(r0, r1 + 1):
+            for c in range(c0, c1 + 1):
+                cell = grid.get((r, c))
+                out.append(None if cell is None else cell.value if cell.is_formula else cell.content)
         return out
 
     def content(self, ref: str):

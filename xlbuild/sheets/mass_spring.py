@@ -29,6 +29,16 @@ class Energy:
     total: np.ndarray
 
 
+@dataclass(frozen=True)
+class Held:
+    """The table's t, u, v as its cells hold them; an empty (to-do) cell counts as 0, as a
+    formula that refers to it reads it."""
+
+    t: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+
+
 @dataclass(kw_only=True)
 class MassSpringSheet(Sheet):
     """Sheet 1 as built: its cells, and what the charts, TimeState and the CLI read of it."""
@@ -42,6 +52,7 @@ class MassSpringSheet(Sheet):
     now: float  # the current time (C9) and the animation flag (F9)
     flag: int
     spring: model.Spring  # the spring at the current time
+    held: Held  # t, u, v as the cells hold them: the model's, or 0 where the exercise left them empty
     axes: object = None  # charts.Axes, fixed by workbook.build; None: from the parameters
 
 
@@ -84,11 +95,12 @@ def _warning_formula(last_t: str) -> str:
     T, dt, tau = c("period"), c("dt"), f"-1/{c('lambda1')}"
     coarse, short = f'"{model.COARSE}"', f'"{model.SHORT}"'
     under = (f"IF({T}<{model.ROWS_PER_PERIOD}*{dt},{coarse},"
-             f"IF(AND({last_t}<{T}/{model.TABLE_FRACTION},{last_t}*{c('alpha')}<{model.DECAYED}),"
+             f"IF(AND({last_t}<{T}/{model.TABLE_FRACTION},{last_t}*{c('c')}<{model.DECAYED}*2*{c('m')}),"
              f'{short},""))')
     decaying = (f"IF({tau}<{model.ROWS_PER_DECAY}*{dt},{coarse},"
                 f'IF({last_t}<{tau}/{model.TABLE_FRACTION},{short},""))')
-    return f"=IF({c('disc')}<0,{under},{decaying})"
+    disc = c("disc")
+    return f'=IF({last_t}=0,"",IF({disc}<0,{under},{decaying}))'  # 0: the exercise's empty t
 
 
 def current_row(time: float, dt: float, rows: int) -> int:
@@ -105,20 +117,38 @@ SLIDER_NOTE = ("Move a scroll bar to change m, c, k, u₀, v₀ or the time t; t
                "a yellow cell replaces its scroll bar's formula.")
 
 
-def build(p: Params) -> MassSpringSheet:
-    """All cells of MassSpring for parameters `p`, block by block as a student reads them."""
+def build(p: Params, empty: frozenset[str] = frozenset()) -> MassSpringSheet:
+    """All cells of MassSpring for parameters `p`, block by block as a student reads them.
+
+    `empty` names what the exercise leaves for the student: cells ('omega'), table columns
+    ('table.u') and vertex columns ('vertices.x'). Those cells are written empty, marked to do,
+    and every formula that reads them is cached as it computes with them empty (as 0)."""
+    unknown = empty - EMPTIABLE
+    if unknown:
+        raise ValueError(f"MassSpring cannot leave {sorted(unknown)} empty")
+    if {"omega", "alpha"} & empty and not {"table.u", "table.v"} <= empty:
+        raise ValueError("u(t) and v(t) divide by ω: they are left empty with ω and α")
     sh = Sheet(L.name)
     tab = L.tables["table"]
     bars, p = _inputs(sh, p)
-    _derived(sh, p)
+    _derived(sh, p, empty)
     t = model.times(p.dt, tab.rows)
     u, v = model.motion(p.m, p.c, p.k, p.u0, p.v0, t)
-    now, flag, warning = _current_time(sh, p, bars["time"], t)
-    energy = _table(sh, t, u, v, p, now, flag)
-    spring = _spring(sh, p, u, now)
+    held_t = np.zeros(tab.rows) if "table.t" in empty else t
+    held_u, held_v = model.motion(p.m, p.c, p.k, p.u0, p.v0, held_t)
+    held = Held(held_t, np.zeros(tab.rows) if "table.u" in empty else held_u,
+                np.zeros(tab.rows) if "table.v" in empty else held_v)
+    now, flag, warning = _current_time(sh, p, bars["time"], held.t)
+    energy = _table(sh, held, p, now, flag, empty)
+    spring = _spring(sh, p, held.u, now, empty)
     _column_widths(sh, t, u, v, energy)
     return sh.result(MassSpringSheet, params=p, warning=warning, t=t, u=u, v=v, energy=energy,
-                     now=now, flag=flag, spring=spring)
+                     now=now, flag=flag, spring=spring, held=held)
+
+
+# what an exercise may leave empty: ω and α, the table's formula columns, the spring's geometry
+EMPTIABLE = frozenset({"omega", "alpha", "Ls", "Sy", "theta", "Sx", "vertices.x", "vertices.y"} |
+                      {f"table.{n}" for n in ("t", "u", "v", "anim_u", "anim_state_u", "anim_state_v")})
 
 
 def _inputs(sh: Sheet, p: Params) -> tuple[dict[str, sliders.Slider], Params]:
@@ -139,31 +169,39 @@ def _inputs(sh: Sheet, p: Params) -> tuple[dict[str, sliders.Slider], Params]:
     return bars, p
 
 
-def _derived(sh: Sheet, p: Params) -> None:
+def _derived(sh: Sheet, p: Params, empty: frozenset[str]) -> None:
     """ω and α (C7, E7), and beyond the paper the block that branches every formula: c² − 4mk,
     ω₀, ζ, the period, the regime, β, λ₁ and λ₂."""
     c = L.cells
     m_, c_, k_ = (c[n] for n in ("m", "c", "k"))
     d = model.discriminant(p.m, p.c, p.k)
-    sh.put(c["omega"], f"=IF({c['disc']}<0,SQRT(4*{m_}*{k_}-{c_}*{c_})/(2*{m_}),0)",
-           model.omega(p.m, p.c, p.k), "omega")
-    sh.put(c["alpha"], f"={c_}/(2*{m_})", model.alpha(p.m, p.c), "alpha")
+    if "omega" in empty:
+        sh.put(c["omega"], None, style="todo")
+    else:
+        sh.put(c["omega"], f"=IF({c['disc']}<0,SQRT(4*{m_}*{k_}-{c_}*{c_})/(2*{m_}),0)",
+               model.omega(p.m, p.c, p.k), "omega")
+    if "alpha" in empty:
+        sh.put(c["alpha"], None, style="todo")
+    else:
+        sh.put(c["alpha"], f"={c_}/(2*{m_})", model.alpha(p.m, p.c), "alpha")
     band = f"{model.CRITICAL_BAND:.0E}"  # round-off: every program on the same side of 0
     sh.put(c["disc"], f"=IF(ABS({c_}*{c_}-4*{m_}*{k_})<={band}*4*{m_}*{k_},0,{c_}*{c_}-4*{m_}*{k_})",
            d, "derived")
     sh.put(c["omega0"], f"=SQRT({k_}/{m_})", model.omega0(p.m, p.k), "derived")
     sh.put(c["zeta"], f"={c_}/(2*SQRT({m_}*{k_}))", model.zeta(p.m, p.c, p.k), "derived")
     period = model.period(p.m, p.c, p.k)
-    sh.put(c["period"], f'=IF({c["disc"]}<0,2*PI()/{c["omega"]},"none")',
+    # period, λ₁, λ₂ and the Δt warning from c² − 4mk, not from ω and α (C7, E7): in the
+    # exercise those cells are the student's, empty at first, and nothing else may turn #DIV/0!
+    sh.put(c["period"], f'=IF({c["disc"]}<0,4*PI()*{m_}/SQRT(-{c["disc"]}),"none")',
            "none" if period is None else period, "derived")
     sh.put(c["regime"],
            f'=IF({c["disc"]}<0,"{model.UNDER}",IF({c["disc"]}=0,"{model.CRITICAL}","{model.OVER}"))',
            model.regime(p.m, p.c, p.k), "text")
     sh.put(c["beta"], f"=SQRT(MAX({c['disc']},0))/(2*{m_})", model.beta(p.m, p.c, p.k), "derived")
     l1, l2 = model.roots(p.m, p.c, p.k) if d >= 0 else ("complex", "complex")
-    sh.put(c["lambda1"], f'=IF({c["disc"]}<0,"complex",-{k_}/{m_}/({c["alpha"]}+{c["beta"]}))',
+    sh.put(c["lambda1"], f'=IF({c["disc"]}<0,"complex",-2*{k_}/({c_}+2*{m_}*{c["beta"]}))',
            l1, "derived")
-    sh.put(c["lambda2"], f'=IF({c["disc"]}<0,"complex",-({c["alpha"]}+{c["beta"]}))',
+    sh.put(c["lambda2"], f'=IF({c["disc"]}<0,"complex",-({c_}+2*{m_}*{c["beta"]})/(2*{m_}))',
            l2, "derived")
 
 
@@ -181,10 +219,12 @@ def _current_time(sh: Sheet, p: Params, bar: sliders.Slider, t: np.ndarray):
     return now, flag, warning
 
 
-def _table(sh: Sheet, t, u, v, p: Params, now: float, flag: int) -> Energy:
+def _table(sh: Sheet, held: Held, p: Params, now: float, flag: int, empty: frozenset[str]) -> Energy:
     """The rows t, u(t), v(t), the animated copies (#N/A beyond the current time or while the
-    flag is 0) and the energies: one formula text per column, filled down."""
+    flag is 0) and the energies: one formula text per column, filled down; a column the
+    exercise leaves empty is written as empty to-do cells."""
     tab = L.tables["table"]
+    t, u, v = held.t, held.u, held.v
     tref, fref, dtref = L.ref("time"), L.ref("flag"), L.ref("dt")
     show = t <= now if flag == 1 else np.zeros(tab.rows, dtype=bool)
     # one formula text per column, with {r} for the row (and {p} for the row above)
@@ -215,6 +255,9 @@ def _table(sh: Sheet, t, u, v, p: Params, now: float, flag: int) -> Energy:
                   "anim_state_u": u[i] if shown else NA, "anim_state_v": v[i] if shown else NA,
                   "kinetic": ek[i], "potential": ep[i], "energy": energy[i]}
         for name, tpl in text.items():
+            if f"table.{name}" in empty:
+                cells.append(Cell(row, index[name], None, None, "todo"))
+                continue
             if name == "t" and i == 0:
                 cells.append(Cell(row, index["t"], 0.0, None, "table"))
                 continue
@@ -223,7 +266,7 @@ def _table(sh: Sheet, t, u, v, p: Params, now: float, flag: int) -> Energy:
     return Energy(ek, ep, energy)
 
 
-def _spring(sh: Sheet, p: Params, u: np.ndarray, now: float) -> model.Spring:
+def _spring(sh: Sheet, p: Params, u: np.ndarray, now: float, empty: frozenset[str]) -> model.Spring:
     """The spring at the current time (figures 9 and 11): its geometry parameters, the
     displacement of the row L21's INDEX(…, ROUND(C9/Δt)+1) picks, and the vertex table."""
     c, tab, vert = L.cells, L.tables["table"], L.tables["vertices"]
@@ -235,10 +278,14 @@ def _spring(sh: Sheet, p: Params, u: np.ndarray, now: float) -> model.Spring:
     sh.put(L0, geo["L0"], style="input")
     sh.put(S, geo["S"], style="input")
     sh.put(N, geo["N"], style="input")
-    sh.put(c["Ls"], f"=({L0}-{u_now})-3*{L0}/20", s.Ls, "geometry")
-    sh.put(c["Sy"], f"={c['Ls']}/({N}+1)", s.Sy, "geometry")
-    sh.put(c["theta"], f"=ASIN(MAX(-1,MIN(1,{c['Sy']}/{S})))", s.theta, "geometry")
-    sh.put(c["Sx"], f"={S}*COS({c['theta']})", s.Sx, "geometry")
+    geometry = {"Ls": (f"=({L0}-{u_now})-3*{L0}/20", s.Ls), "Sy": (f"={c['Ls']}/({N}+1)", s.Sy),
+                "theta": (f"=ASIN(MAX(-1,MIN(1,{c['Sy']}/{S})))", s.theta),
+                "Sx": (f"={S}*COS({c['theta']})", s.Sx)}
+    for name, (formula, value) in geometry.items():
+        if name in empty:
+            sh.put(c[name], None, style="todo")
+        else:
+            sh.put(c[name], formula, value, "geometry")
     col_u = tab.span("u")
     sh.put(u_now, f"=INDEX({col_u},MAX(1,MIN({tab.rows},ROUND({c['time']}/{dt},0)+1)))",
            s.u, "geometry")
@@ -260,8 +307,10 @@ def _spring(sh: Sheet, p: Params, u: np.ndarray, now: float) -> model.Spring:
             x, y = 0, f"=0.95*{L0}"
         else:
             x, y = 0, f"={L0}"
-        for cell, content, value in ((xj, x, s.x[j]), (yj, y, s.y[j])):
-            if isinstance(content, str):
+        for col, cell, content, value in (("x", xj, x, s.x[j]), ("y", yj, y, s.y[j])):
+            if f"vertices.{col}" in empty:
+                sh.put(cell, None, style="todo")
+            elif isinstance(content, str):
                 sh.put(cell, content, float(value), "geometry")
             else:
                 sh.put(cell, content, style="geometry")

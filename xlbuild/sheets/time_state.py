@@ -162,29 +162,48 @@ def axis_lengths(p: Params, t_end: float) -> tuple[float, float, float]:
 
 # -- the sheet --------------------------------------------------------------------------------
 
-def build(p: Params, mass_spring: MassSpringSheet) -> TimeStateSheet:
-    """All cells of TimeState for parameters `p`, given the built MassSpring sheet."""
+def build(p: Params, mass_spring: MassSpringSheet, empty: frozenset[str] = frozenset()) -> TimeStateSheet:
+    """All cells of TimeState for parameters `p`, given the built MassSpring sheet.
+
+    `empty` names what the exercise leaves for the student: 'rotation' (Rv, Ru, Rt and T) and
+    'projection' (the MMULT block of the table). Those cells are written empty, marked to do,
+    and what reads them is cached as it computes with them empty (as 0)."""
+    unknown = empty - {"rotation", "projection"}
+    if unknown:
+        raise ValueError(f"TimeState cannot leave {sorted(unknown)} empty")
     sh = Sheet(NAME)
     tab, ms_tab = L.tables["table"], MS.tables["table"]
     assert tab.rows == ms_tab.rows, "layout.toml: TimeState's table must span MassSpring's rows"
     _labels(sh)
-    t_end = float(mass_spring.t[-1])
+    t_end = float(mass_spring.t[-1])  # the finished table's: s is a typed number, not a formula
     angles, s = _inputs(sh, p, t_end)
-    T = _matrices(sh, angles)
+    T = _matrices(sh, angles, "rotation" in empty)
     S = _scale_matrix(sh, s)
-    tuv = np.column_stack([mass_spring.t, mass_spring.u, mass_spring.v])
+    held = mass_spring.held
+    tuv = np.column_stack([held.t, held.u, held.v])
     projection = mmult(mmult(tuv, S), T)
-    points, axis_projection = _axes(sh, p, t_end, S, T)
+    points, axis_projection = _axes(sh, p, t_end, float(held.t[-1]), S, T)
     rv, ru, rt, tt, ss = (block(L.cells[n]) for n in ("Rv", "Ru", "Rt", "T", "S"))
     source = _source()
     pts = block(L.cells["axis_points"], 6, 3)
-    sh.arrays.extend([
-        ArrayFormula(L.cells["T"], f"{{=MMULT(MMULT({rv},{ru}),{rt})}}", T, "rotation"),
-        ArrayFormula(tab.cell("x", 0), f"{{=MMULT(MMULT({source},{ss}),{tt})}}", projection,
-                     "projection"),
-        ArrayFormula(L.cells["axis_projection"], f"{{=MMULT(MMULT({pts},{ss}),{tt})}}",
-                     axis_projection, "axes"),
-    ])
+    arrays = {
+        "rotation": ArrayFormula(L.cells["T"], f"{{=MMULT(MMULT({rv},{ru}),{rt})}}", T, "rotation"),
+        "projection": ArrayFormula(tab.cell("x", 0), f"{{=MMULT(MMULT({source},{ss}),{tt})}}",
+                                   projection, "projection"),
+        # IFERROR: in the exercise T is the student's, and MMULT of an empty T is #VALUE!
+        "axes": ArrayFormula(L.cells["axis_projection"], f"{{=IFERROR(MMULT(MMULT({pts},{ss}),{tt}),0)}}",
+                             axis_projection, "axes"),
+    }
+    for name, array in arrays.items():
+        if name in empty:
+            rows, cols = array.values.shape
+            for i in range(rows):
+                for j in range(cols):
+                    sh.put(offset(array.first, i, j), None, style="todo")
+        else:
+            sh.arrays.append(array)
+    if "projection" in empty:
+        projection = np.zeros_like(projection)
     _animated_copy(sh, mass_spring, projection)
     return sh.result(TimeStateSheet, angles=tuple(angles), scale=s, T=T, S=S,
                      projection=projection, axis_points=points,
@@ -227,9 +246,15 @@ def _inputs(sh: Sheet, p: Params, t_end: float) -> tuple[list[float], float]:
     return angles, s
 
 
-def _matrices(sh: Sheet, angles: list[float]) -> np.ndarray:
+def _matrices(sh: Sheet, angles: list[float], empty: bool = False) -> np.ndarray:
     """Rv, Ru, Rt: the paper's entries, cos/sin of RADIANS(angle), 0 and 1 as plain numbers.
-    Returns T = Rv × Ru × Rt."""
+    Returns T = Rv × Ru × Rt (with `empty`, the exercise's to-do blocks and T = 0)."""
+    if empty:
+        for name in ("Rv", "Ru", "Rt"):
+            for i in range(3):
+                for j in range(3):
+                    sh.put(offset(L.cells[name], i, j), None, style="todo")
+        return np.zeros((3, 3))
     mats = {}
     for name, angle, degrees in zip(("Rv", "Ru", "Rt"), ("theta_v", "theta_u", "theta_t"), angles):
         mats[name] = matrix(name, degrees)
@@ -257,14 +282,16 @@ def _scale_matrix(sh: Sheet, s: float) -> np.ndarray:
     return S
 
 
-def _axes(sh: Sheet, p: Params, t_end: float, S: np.ndarray, T: np.ndarray):
+def _axes(sh: Sheet, p: Params, t_end: float, held_end: float, S: np.ndarray, T: np.ndarray):
     """The t, u, v axes the chart draws: origin and end of each as (t, u, v) points (the t axis
-    runs to MassSpring's last time). Returns the points and their projection."""
+    runs to MassSpring's last time, `held_end` as its cell holds it). Returns the points and
+    their projection."""
     ms_tab = MS.tables["table"]
     lengths = axis_lengths(p, t_end)
     points = np.zeros((6, 3))
     for axis in range(3):
         points[2 * axis + 1, axis] = lengths[axis]
+    points[1, 0] = held_end
     last_t = f"{MS.name}!{absolute(ms_tab.cell('t', ms_tab.rows - 1))}"
     for i in range(6):
         for j in range(3):

@@ -1,0 +1,298 @@
+"""The exercise workbook (issue 12): the chosen tasks' cells empty, a Tasks sheet of self-checks
+named CHECK_<TASK>, and checks that pass for the right formulas and fail for the mistakes
+students make, in LibreOffice and Gnumeric, recalculated.
+
+The "model student" copies the finished workbook's own formulas into the exercise's empty cells
+with openpyxl (charts dropped: what is graded is the cells); a mistake is that copy with one
+formula changed the way a student gets it wrong. The checks' expected values are the paper's
+point of each task (1 right, 0 wrong, "" empty), not anything the checks compute.
+"""
+from __future__ import annotations
+
+import re
+import zipfile
+from pathlib import Path
+
+import openpyxl
+import pytest
+from batch import gnumeric_batch, libreoffice_batch
+from opc_check import check_package
+from openpyxl.worksheet.formula import ArrayFormula
+from spreadsheets import cell, require_programs, stored_values
+from test_cli import refused, run
+from test_openxml_audit import FORMATS, _validate
+from test_sweep import differences_from_cache, error_cells
+
+from xlbuild import exercise, model, workbook
+from xlbuild.address import absolute, offset
+from xlbuild.layout import MASS_SPRING as MS
+from xlbuild.layout import SHEETS
+from xlbuild.params import Params
+
+TS, TK = SHEETS["time_state"], SHEETS["tasks"]
+TAB, TASKS = MS.tables["table"], TK.tables["table"]
+NAMES = [t.name for t in exercise.TASKS]
+FIG3 = dict(m=1.9, c=0.4, k=51, u0=5, v0=1.6)
+STUDENTS = {"figure2": {}, "figure3": FIG3, "undamped c=0": dict(FIG3, c=0),
+            "over-damped c=107.1": dict(c=107.1)}
+
+
+def _write(path: Path, sheets, macros: bool = False) -> Path:
+    path.write_bytes(workbook.package(sheets, macros))
+    return path
+
+
+def _model_student(finished: Path, ex: Path, out: Path, mistake=None) -> Path:
+    """The exercise with every empty cell given the finished workbook's formula (array formulas
+    as array formulas), then `mistake` applied; charts dropped (openpyxl would rewrite them)."""
+    fin, wb = openpyxl.load_workbook(finished), openpyxl.load_workbook(ex)
+    for ws in wb.worksheets:
+        if ws.title in fin.sheetnames:
+            for row in ws.iter_rows():
+                for c in row:
+                    want = fin[ws.title][c.coordinate].value
+                    if c.value is None and want is not None:
+                        if isinstance(want, ArrayFormula):
+                            want = ArrayFormula(want.ref, want.text)
+                        ws[c.coordinate] = want
+        ws._charts, ws._images = [], []
+    if mistake:
+        mistake(wb)
+    wb.save(out)
+    return out
+
+
+def _rows(wb, sheet: str, column: str, edit) -> None:
+    """Give every row of MassSpring's table column `column` the formula edit(i, text)."""
+    ws = wb[sheet]
+    for i in range(TAB.rows):
+        ref = TAB.cell(column, i)
+        ws[ref] = edit(i, ws[ref].value)
+
+
+def _u(edit):
+    return lambda wb: _rows(wb, MS.name, "u", edit)
+
+
+A = {n: MS.ref(n) for n in ("u0", "v0", "omega", "alpha", "m", "k")}
+SIN_TERM = f"+({A['u0']}*{A['alpha']}+{A['v0']})/{A['omega']}*SIN("
+# each mistake of the catalogue (issue 12), the check it must turn to 0
+MISTAKES = {
+    "u: u0 without $, drifting on fill-down": (
+        _u(lambda i, f: f.replace(A["u0"], offset(MS.cells["u0"], i, 0))), "U"),
+    "u: e^(+αt), a sign error in the exponent": (
+        _u(lambda i, f: f.replace(f"EXP(-{A['alpha']}*", f"EXP({A['alpha']}*")), "U"),
+    "u: the sin term's coefficient missing": (_u(lambda i, f: f.replace(SIN_TERM, "+SIN(")), "U"),
+    "u: the sin term's coefficient not divided by ω": (
+        _u(lambda i, f: f.replace(SIN_TERM, SIN_TERM.replace(f"/{A['omega']}", ""))), "U"),
+    "ω taken as √(k/m)": (
+        lambda wb: wb[MS.name].__setitem__(MS.cells["omega"], f"=SQRT({A['k']}/{A['m']})"), "OMEGA_ALPHA"),
+    "rotation: degrees passed to COS and SIN": (
+        lambda wb: [wb[TS.name].__setitem__(offset(TS.cells["Rv"], i, j), wb[TS.name][offset(
+            TS.cells["Rv"], i, j)].value.replace(f"RADIANS({TS.ref('theta_v')})", TS.ref("theta_v")))
+            for i in range(2) for j in range(2)], "ROTATION"),
+    "v: u shifted by a row": (
+        lambda wb: _rows(wb, MS.name, "v", lambda i, f: f"={TAB.cell('u', i + 1)}"), "V"),
+    "t: typed as numbers": (
+        lambda wb: _rows(wb, MS.name, "t", lambda i, f: round(i * Params().dt, 10)), "TIME"),
+    "spring: a vertex one row off": (
+        lambda wb: wb[MS.name].__setitem__(MS.tables["vertices"].cell("y", 7), "={}+{}".format(
+            MS.tables["vertices"].cell("y", 5), MS.ref("Sy"))), "SPRING"),
+    "T: MMULT in the wrong order": (
+        lambda wb: wb[TS.name].__setitem__(TS.cells["T"], ArrayFormula(
+            f"{TS.cells['T']}:{offset(TS.cells['T'], 2, 2)}", "=MMULT(MMULT({},{}),{})".format(
+                *(f"{TS.cells[n]}:{offset(TS.cells[n], 2, 2)}" for n in ("Rt", "Ru", "Rv"))))),
+        "ROTATION"),
+}
+
+
+def checks_of(rows) -> dict[str, object]:
+    """Task name -> its check's value in a program's rows of the Tasks sheet."""
+    return {name: cell(rows, TASKS.cell("check", i)) for i, name in enumerate(NAMES)}
+
+
+def _blank(v) -> bool:
+    return v is None or v == ""
+
+
+@pytest.fixture(scope="module")
+def books(tmp_path_factory):
+    """Name -> path: the empty exercise (figure 2, over-damped, Δt = 0.1), a --tasks U one, the
+    model students, and the model student of figure 2 with each mistake."""
+    folder = tmp_path_factory.mktemp("exercise")
+    out = {}
+    fin2 = _write(folder / "finished-figure2.xlsx", workbook.build(Params()))
+    out["empty"] = _write(folder / "empty.xlsx", exercise.build(Params()))
+    out["empty over"] = _write(folder / "empty-over.xlsx", exercise.build(Params(c=107.1)))
+    out["empty coarse"] = _write(folder / "empty-coarse.xlsx", exercise.build(Params(dt=0.1)))
+    out["tasks U"] = _write(folder / "tasks-u.xlsx", exercise.build(Params(), exercise.choose("U")[0]))
+    for name, p in STUDENTS.items():
+        slug = re.sub(r"\W+", "-", name)
+        fin = _write(folder / f"finished-{slug}.xlsx", workbook.build(Params(**p)))
+        ex = _write(folder / f"exercise-{slug}.xlsx", exercise.build(Params(**p)))
+        out[f"student {name}"] = _model_student(fin, ex, folder / f"student-{slug}.xlsx")
+    for i, (name, (edit, _)) in enumerate(MISTAKES.items()):
+        out[f"mistake {name}"] = _model_student(fin2, out["empty"], folder / f"mistake{i}.xlsx", edit)
+    return out
+
+
+@pytest.fixture(scope="module")
+def lo(books):
+    """Name -> LibreOffice's recalculated rows; 'student figure2, m bar moved' with the m scroll
+    bar's helper at position 137 (m = 13.7)."""
+    require_programs("soffice")
+    names = list(books)
+    helper = MS.tables["helpers"].cell("position", 0)  # the m bar's (controls.toml's first)
+    entries = [str(books[n]) for n in names]
+    entries.append({"path": str(books["student figure2"]), "inputs": {f"{MS.name}!{helper}": 137}})
+    got = libreoffice_batch(entries)
+    return {**dict(zip(names, got)), "student figure2, m bar moved": got[-1]}
+
+
+@pytest.fixture(scope="module")
+def gnumeric(books):
+    require_programs("ssconvert")
+    names = ["empty", "empty over", *(f"student {n}" for n in STUDENTS)]
+    return dict(zip(names, gnumeric_batch([books[n] for n in names])))
+
+
+def test_every_task_has_a_named_check_cell(books):
+    """CHECK_<TASK> for each of the eight tasks, on the Tasks sheet's check column."""
+    wb = openpyxl.load_workbook(books["empty"])
+    names = {n: d.attr_text for n, d in wb.defined_names.items()}
+    assert NAMES == ["OMEGA_ALPHA", "TIME", "U", "V", "SPRING", "ANIMATION", "ROTATION", "PROJECTION"]
+    for i, name in enumerate(NAMES):
+        assert names[f"CHECK_{name}"] == f"{TK.name}!{absolute(TASKS.cell('check', i))}"
+
+
+@pytest.mark.parametrize("program", ["LibreOffice", "Gnumeric"])
+def test_empty_exercise_has_no_error_cell_and_every_check_empty(lo, gnumeric, program):
+    got = (lo if program == "LibreOffice" else gnumeric)
+    for name in ("empty", "empty over"):
+        assert not error_cells(got[name]), (name, error_cells(got[name])[:5])
+        assert all(_blank(v) for v in checks_of(got[name][TK.name]).values()), checks_of(got[name][TK.name])
+
+
+def test_empty_exercise_caches_what_libreoffice_computes(books, lo):
+    """Every cached value of the exercise (the empty cells read as 0 by what refers to them)
+    equals LibreOffice's recalculation, the --tasks subset's too."""
+    cases = (("empty", {}), ("empty over", dict(c=107.1)), ("tasks U", {}), ("empty coarse", dict(dt=0.1)))
+    for name, p in cases:
+        bad = differences_from_cache(lo[name], stored_values(books[name]), {**vars(Params()), **p})
+        assert not bad, (name, bad[:5])
+
+
+@pytest.mark.parametrize("student", [*STUDENTS, "figure2, m bar moved"])
+def test_model_student_passes_every_check_in_libreoffice(lo, student):
+    got = lo[f"student {student}"]
+    assert not error_cells(got), error_cells(got)[:5]
+    assert checks_of(got[TK.name]) == dict.fromkeys(NAMES, 1.0)
+    assert cell(got[TK.name], TK.cells["done"]) == len(NAMES)
+
+
+def test_moving_the_bar_changed_the_inputs(lo):
+    """The harness: the moved bar really moved m (so the check above saw other numbers)."""
+    assert cell(lo["student figure2, m bar moved"][MS.name], MS.cells["m"]) == 13.7
+    assert cell(lo["student figure2"][MS.name], MS.cells["m"]) == 5.1
+
+
+@pytest.mark.parametrize("student", list(STUDENTS))
+def test_model_student_passes_every_check_in_gnumeric(gnumeric, student):
+    assert checks_of(gnumeric[f"student {student}"][TK.name]) == dict.fromkeys(NAMES, 1.0)
+
+
+@pytest.mark.parametrize("mistake", list(MISTAKES))
+def test_each_mistake_fails_its_own_check_and_no_other(lo, mistake):
+    """The mistake's task shows ✗; a task that does not build on it stays ✓ (ω feeds u and v,
+    so those two may go either way when ω is wrong)."""
+    own = MISTAKES[mistake][1]
+    got = checks_of(lo[f"mistake {mistake}"][TK.name])
+    assert got[own] == 0.0, got
+    may = {"U", "V"} if own == "OMEGA_ALPHA" else set()
+    assert {n: v for n, v in got.items() if n != own and n not in may} == \
+        {n: 1.0 for n in NAMES if n != own and n not in may}, got
+
+
+def test_a_subset_leaves_only_its_cells(books, lo):
+    """--tasks U: only the u column is empty; its check is empty, every other one ✓, cached and
+    in LibreOffice."""
+    wb = openpyxl.load_workbook(books["tasks U"])
+    ws = wb[MS.name]
+    assert all(ws[TAB.cell("u", i)].value is None for i in range(TAB.rows))
+    assert ws[MS.cells["omega"]].value and ws[TAB.cell("v", 7)].value
+    want = {n: (EMPTY if n == "U" else 1.0) for n in NAMES}
+    cached = openpyxl.load_workbook(books["tasks U"], data_only=True)[TK.name]
+    assert {n: cached[TASKS.cell("check", i)].value or EMPTY for i, n in enumerate(NAMES)} == want
+    assert {n: EMPTY if _blank(v) else v for n, v in checks_of(lo["tasks U"][TK.name]).items()} == want
+
+
+EMPTY = ""
+
+
+def test_tasks_take_along_what_would_break(tmp_path):
+    """ω empty would make u and v #DIV/0!, an empty T the projection's MMULT #VALUE!."""
+    chosen, added = exercise.choose("omega_alpha, rotation")
+    assert [t.name for t in chosen] == ["OMEGA_ALPHA", "U", "V", "ROTATION", "PROJECTION"]
+    assert added == ("U", "V", "PROJECTION")
+    r = run(tmp_path, "--exercise", "--tasks", "OMEGA_ALPHA")
+    assert r.returncode == 0 and "takes U, V along" in r.stderr, r.stderr
+
+
+def test_coarse_step_says_so(lo):
+    note = exercise.TEXTS["coarse"]
+    assert cell(lo["empty coarse"][TK.name], TK.cells["coarse"]) == note
+    assert cell(lo["empty"][TK.name], TK.cells["coarse"]) in (None, "")
+
+
+def test_no_part_of_the_exercise_holds_the_answer(books):
+    """Neither eq. 13's formula (the finished u and v formulas) nor any value of u or v other
+    than the start (u₀, v₀, t = 0) appears in any part of the package: sheets, charts' caches,
+    shared strings."""
+    finished = workbook.build(Params())[0]
+    u_text, v_text = (finished.content(TAB.cell(n, 5))[1:] for n in ("u", "v"))
+    p = Params()
+    t = model.times(p.dt, TAB.rows)
+    u, v = model.motion(p.m, p.c, p.k, p.u0, p.v0, t)
+    secret = {f"{x:.9g}" for x in list(u[1:]) + list(v[1:]) if abs(x) > 1e-9}
+    with zipfile.ZipFile(books["empty"]) as z:
+        for name in z.namelist():
+            text = z.read(name).decode("utf-8", "replace")
+            assert u_text not in text and v_text not in text, name
+            assert "COS(" + MS.ref("omega") not in text, name
+            numbers = re.findall(r"<(?:c:)?v>(-?[0-9.]+(?:[eE][-+]?\d+)?)</(?:c:)?v>", text)
+            leaked = {f"{float(x):.9g}" for x in numbers} & secret
+            assert not leaked, (name, sorted(leaked)[:5])
+
+
+def test_the_leak_search_finds_a_leak(books):
+    """The search above works: the finished workbook does hold u's values and formula."""
+    with zipfile.ZipFile(books["student figure2"]) as z:
+        text = z.read("xl/worksheets/sheet1.xml").decode()
+    assert "COS(" + MS.ref("omega") in text
+
+
+@pytest.mark.parametrize("file_format", [f.value for f in FORMATS])
+def test_exercise_passes_the_validator_and_the_package_checks(books, file_format):
+    check_package(books["empty"])
+    is_valid, findings, _ = _validate((str(books["empty"]), file_format, 0))
+    assert findings == [] and is_valid, findings
+
+
+def test_exercise_is_byte_identical_when_rebuilt(tmp_path):
+    for folder in ("a", "b"):
+        (tmp_path / folder).mkdir()
+        r = run(tmp_path / folder, "--exercise", "--m", "1.9", "--c", "0.4", "--k", "51")
+        assert r.returncode == 0, r.stderr
+    a, b = ((tmp_path / f / "mass_spring_exercise.xlsx").read_bytes() for f in ("a", "b"))
+    assert a == b
+
+
+@pytest.mark.parametrize("args, names", [
+    (("--exercise", "--tasks", "FOO"), "--tasks"),
+    (("--exercise", "--tasks", ","), "--tasks"),
+    (("--tasks", "U"), "--tasks needs --exercise"),
+    (("--exercise", "-o", "ex.xlsm"), "--exercise"),
+    (("--exercise", "--macros"), "--exercise"),
+])
+def test_cli_refuses_bad_exercise_options(tmp_path, args, names):
+    refused(tmp_path, *args, names=names)

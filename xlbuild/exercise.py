@@ -1,0 +1,97 @@
+"""The exercise variant (xlbuild --exercise): the finished workbook with the cells of the chosen
+tasks left for the students to fill in, and a Tasks sheet whose self-checks test properties the
+right answer must have (paper section 1, stages 4-5: the students build it themselves).
+
+The tasks, their order and texts are templates/exercise.toml's; their cells are named there and
+placed by templates/layout.toml; the checks are sheets/tasks.py's.
+"""
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass
+
+from .layout import SHEETS
+from .params import TEMPLATES, Params
+
+
+@dataclass(frozen=True)
+class Task:
+    """One task: its stable name, the layout names of its cells, and what the Tasks sheet says."""
+
+    name: str
+    title: str
+    cells: tuple[str, ...]  # "mass_spring.omega", "mass_spring.table.u", "time_state.rotation"
+    what: str
+    hint: str
+    check: str
+
+    @property
+    def defined_name(self) -> str:
+        """The workbook-level name of its check cell, e.g. CHECK_U."""
+        return f"CHECK_{self.name}"
+
+
+def _load() -> tuple[tuple[Task, ...], dict[str, str]]:
+    with open(TEMPLATES / "exercise.toml", "rb") as f:
+        raw = tomllib.load(f)
+    tasks = tuple(Task(t["name"], t["title"], tuple(t["cells"]), t["what"], t["hint"], t["check"])
+                  for t in raw["task"])
+    for task in tasks:
+        for name in task.cells:
+            sheet, _, rest = name.partition(".")
+            if sheet not in SHEETS or not rest:
+                raise ValueError(f"exercise.toml: task {task.name}: no sheet in {name!r}")
+    return tasks, raw["sheet"]
+
+
+TASKS, TEXTS = _load()
+BY_NAME = {t.name: t for t in TASKS}
+
+# A task whose finished formulas would turn an error on another task's empty cells is left empty
+# with it: u(t) and v(t) divide by ω (#DIV/0!), and MMULT over an empty T is #VALUE!.
+NEEDS_WITH = {"OMEGA_ALPHA": ("U", "V"), "ROTATION": ("PROJECTION",)}
+
+
+class TaskError(ValueError):
+    """A --tasks list that names no task (the CLI prints it and exits 2)."""
+
+
+def choose(text: str | None) -> tuple[tuple[Task, ...], tuple[str, ...]]:
+    """The tasks of a --tasks list (names separated by commas, any case; all when None), in
+    the paper's order, and the names added because a chosen task takes them along."""
+    if text is None:
+        return TASKS, ()
+    names = [n.strip().upper() for n in text.split(",") if n.strip()]
+    unknown = [n for n in names if n not in BY_NAME]
+    if unknown or not names:
+        raise TaskError(f"--tasks: {'unknown task ' + repr(unknown[0]) if unknown else 'no task'}; "
+                        f"the tasks are {', '.join(BY_NAME)}")
+    chosen = set(names)
+    added = tuple(n for name in list(chosen) for n in NEEDS_WITH.get(name, ()) if n not in chosen)
+    chosen.update(added)
+    return tuple(t for t in TASKS if t.name in chosen), tuple(sorted(set(added), key=list(BY_NAME).index))
+
+
+def empty_cells(tasks: tuple[Task, ...]) -> dict[str, frozenset[str]]:
+    """Sheet key -> the names its builder leaves empty, from the tasks' cells
+    ('mass_spring.table.u' -> 'table.u' on mass_spring)."""
+    out: dict[str, set[str]] = {key: set() for key in SHEETS}
+    for task in tasks:
+        for name in task.cells:
+            sheet, _, rest = name.partition(".")
+            out[sheet].add(rest)
+    return {key: frozenset(v) for key, v in out.items()}
+
+
+def build(params: Params | None = None, tasks: tuple[Task, ...] = TASKS, axes=None) -> list:
+    """The exercise's sheets: MassSpring and TimeState with the tasks' cells empty, then Tasks."""
+    from . import charts
+    from .sheets import mass_spring, time_state
+    from .sheets import tasks as tasks_sheet
+
+    params = params or Params()
+    empty = empty_cells(tasks)
+    ms = mass_spring.build(params, empty["mass_spring"])
+    ms.axes = axes or charts.Axes()
+    ts = time_state.build(params, ms, empty["time_state"])
+    return [ms, ts, tasks_sheet.build(ms, ts, tasks)]
