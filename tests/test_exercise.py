@@ -106,6 +106,11 @@ MISTAKES = {
 }
 
 
+# the tasks whose cells read another task's: ω and α feed u and v; t, u, v the projection
+BUILDS_ON = {"OMEGA_ALPHA": {"U", "V"}, "TIME": {"U", "V", "PROJECTION"}, "U": {"PROJECTION"},
+             "V": {"PROJECTION"}, "ROTATION": {"PROJECTION"}}
+
+
 def checks_of(rows) -> dict[str, object]:
     """Task name -> its check's value in a program's rows of the Tasks sheet."""
     return {name: cell(rows, TASKS.cell("check", i)) for i, name in enumerate(NAMES)}
@@ -203,24 +208,24 @@ def test_model_student_passes_every_check_in_gnumeric(gnumeric, student):
 
 @pytest.mark.parametrize("mistake", list(MISTAKES))
 def test_each_mistake_fails_its_own_check_and_no_other(lo, mistake):
-    """The mistake's task shows ✗; a task that does not build on it stays ✓ (ω feeds u and v,
-    so those two may go either way when ω is wrong)."""
+    """The mistake's task shows ✗; a task that does not build on it stays ✓ (one that does may
+    go either way: v = u shifted ends on an empty row, which MMULT refuses)."""
     own = MISTAKES[mistake][1]
     got = checks_of(lo[f"mistake {mistake}"][TK.name])
     assert got[own] == 0.0, got
-    may = {"U", "V"} if own == "OMEGA_ALPHA" else set()
+    may = BUILDS_ON.get(own, set())
     assert {n: v for n, v in got.items() if n != own and n not in may} == \
         {n: 1.0 for n in NAMES if n != own and n not in may}, got
 
 
 def test_a_subset_leaves_only_its_cells(books, lo):
-    """--tasks U: only the u column is empty; its check is empty, every other one ✓, cached and
-    in LibreOffice."""
+    """--tasks U: the u column is empty, and the projection it feeds; their checks are empty,
+    every other one ✓, cached and in LibreOffice."""
     wb = openpyxl.load_workbook(books["tasks U"])
     ws = wb[MS.name]
     assert all(ws[TAB.cell("u", i)].value is None for i in range(TAB.rows))
     assert ws[MS.cells["omega"]].value and ws[TAB.cell("v", 7)].value
-    want = {n: (EMPTY if n == "U" else 1.0) for n in NAMES}
+    want = {n: (EMPTY if n in ("U", "PROJECTION") else 1.0) for n in NAMES}
     cached = openpyxl.load_workbook(books["tasks U"], data_only=True)[TK.name]
     assert {n: cached[TASKS.cell("check", i)].value or EMPTY for i, n in enumerate(NAMES)} == want
     assert {n: EMPTY if _blank(v) else v for n, v in checks_of(lo["tasks U"][TK.name]).items()} == want
@@ -231,11 +236,13 @@ EMPTY = ""
 
 def test_tasks_take_along_what_would_break(tmp_path):
     """ω empty would make u and v #DIV/0!, an empty T the projection's MMULT #VALUE!."""
-    chosen, added = exercise.choose("omega_alpha, rotation")
-    assert [t.name for t in chosen] == ["OMEGA_ALPHA", "U", "V", "ROTATION", "PROJECTION"]
+    chosen, added = exercise.choose("omega_alpha, spring")
+    assert [t.name for t in chosen] == ["OMEGA_ALPHA", "U", "V", "SPRING", "PROJECTION"]
     assert added == ("U", "V", "PROJECTION")
+    assert exercise.choose("ROTATION")[1] == exercise.choose("time")[1] == ("PROJECTION",)
+    assert exercise.choose("SPRING,ANIMATION")[1] == ()
     r = run(tmp_path, "--exercise", "--tasks", "OMEGA_ALPHA")
-    assert r.returncode == 0 and "takes U, V along" in r.stderr, r.stderr
+    assert r.returncode == 0 and "takes U, V, PROJECTION along" in r.stderr, r.stderr
 
 
 def test_coarse_step_says_so(lo):
@@ -296,3 +303,18 @@ def test_exercise_is_byte_identical_when_rebuilt(tmp_path):
 ])
 def test_cli_refuses_bad_exercise_options(tmp_path, args, names):
     refused(tmp_path, *args, names=names)
+
+
+def test_formulas_engine_agrees_on_the_checks(books):
+    """`formulas` recalculates the model student of figure 2: every check 1, so the checks'
+    array formulas mean the same in the Python engine (~40 s, hence one file)."""
+    import formulas
+
+    for name, want in (("student figure2", dict.fromkeys(NAMES, 1.0)),):
+        path = books[name]
+        sol = formulas.ExcelModel().loads(str(path)).finish().calculate()
+        got = {}
+        for i, task in enumerate(NAMES):
+            v = sol[f"'[{path.name}]{TK.name.upper()}'!{TASKS.cell('check', i)}"].value[0, 0]
+            got[task] = EMPTY if v in ("", None) or str(v) == "empty" else float(v)
+        assert got == want, (name, got)

@@ -48,8 +48,10 @@ TASKS, TEXTS = _load()
 BY_NAME = {t.name: t for t in TASKS}
 
 # A task whose finished formulas would turn an error on another task's empty cells is left empty
-# with it: u(t) and v(t) divide by ω (#DIV/0!), and MMULT over an empty T is #VALUE!.
-NEEDS_WITH = {"OMEGA_ALPHA": ("U", "V"), "ROTATION": ("PROJECTION",)}
+# with it: u(t) and v(t) divide by ω (#DIV/0!), and MMULT over an empty t, u, v or T is
+# #VALUE! in LibreOffice and Excel (and a number in Gnumeric: no cache could match both).
+NEEDS_WITH = {"OMEGA_ALPHA": ("U", "V"), "TIME": ("PROJECTION",), "U": ("PROJECTION",),
+              "V": ("PROJECTION",), "ROTATION": ("PROJECTION",)}
 
 
 class TaskError(ValueError):
@@ -67,9 +69,14 @@ def choose(text: str | None) -> tuple[tuple[Task, ...], tuple[str, ...]]:
         raise TaskError(f"--tasks: {'unknown task ' + repr(unknown[0]) if unknown else 'no task'}; "
                         f"the tasks are {', '.join(BY_NAME)}")
     chosen = set(names)
-    added = tuple(n for name in list(chosen) for n in NEEDS_WITH.get(name, ()) if n not in chosen)
-    chosen.update(added)
-    return tuple(t for t in TASKS if t.name in chosen), tuple(sorted(set(added), key=list(BY_NAME).index))
+    while True:
+        more = {n for name in chosen for n in NEEDS_WITH.get(name, ())} - chosen
+        if not more:
+            break
+        chosen |= more
+    order = list(BY_NAME)
+    added = tuple(sorted(chosen - set(names), key=order.index))
+    return tuple(t for t in TASKS if t.name in chosen), added
 
 
 def empty_cells(tasks: tuple[Task, ...]) -> dict[str, frozenset[str]]:
