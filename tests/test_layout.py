@@ -77,7 +77,7 @@ def test_the_paper_cells():
 # -- no address outside the layout -------------------------------------------------------------
 
 ADDRESS = re.compile(r"(?<![A-Za-z0-9_$])\$?[A-Z]{1,3}\$?[1-9][0-9]*(?![A-Za-z0-9_(])")
-GUID = re.compile(r"\{[0-9A-F]{8}(-[0-9A-F]{4}){3}-[0-9A-F]{12}\}")  # hex digits, not cells
+GUID = re.compile(r"\{[0-9A-F]{8}(-[0-9A-F]{4}){3}-[0-9A-F]{12}\}|#[0-9A-F]{6}\b")  # hex, not cells
 
 
 def _strings(tree: ast.AST):
@@ -108,6 +108,7 @@ def test_the_address_finder_finds_addresses():
     assert len(found) == 6
     assert not [t for t in ("LOG10(2)", "ATAN2(1,1)", "D0CF11E0", "Sheet1", "x14", "_x0000_s1025",
                             "1E-12", "UTF-8") if ADDRESS.search(t)]
+    assert ADDRESS.search("#C65911") and not ADDRESS.search(GUID.sub("", "#C65911"))  # a colour
     tree = ast.parse('"""Docstring C4."""\nX = "J7"\n')
     assert list(_strings(tree)) == [(2, "J7")]
 

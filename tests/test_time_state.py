@@ -155,8 +155,9 @@ def test_figure17_cells_and_formulas(tmp_path):
         at["T"]: (t_, f"=MMULT(MMULT({rv_},{ru_}),{rt_})"),
         TAB.cell("x", 0): (table_span(TAB, "x", "z"),
                            f"=MMULT(MMULT({MS.name}!{table_span(MS_TAB, 't', 'v')},{s_}),{t_})"),
+        # IFERROR: the exercise's T may be empty, and MMULT of an empty block is #VALUE!
         at["axis_projection"]: (block_span(at["axis_projection"], 6, 3),
-                               f"=MMULT(MMULT({axes},{s_}),{t_})"),
+                               f"=IFERROR(MMULT(MMULT({axes},{s_}),{t_}),0)"),
     }
     # the t axis runs to the last time
     assert ws[offset(at["axis_points"], 1, 0)].value == (

@@ -46,8 +46,9 @@ STYLES: dict[str, dict] = {
     # the exercise: a cell the student fills in, the Tasks sheet's texts and its checks
     "todo": {"bg_color": "#FCE4D6", "border": 4, "border_color": "#C65911"},
     "wrap": {"text_wrap": True, "valign": "top"},
+    "task": {"bold": True, "text_wrap": True, "valign": "top"},
     "check": {"num_format": '[=1]"✓";[=0]"✗";General', "bold": True, "align": "center",
-              "font_size": 14, "border": 1},
+              "valign": "vcenter", "font_size": 14, "border": 1},
 }
 CHECK_COLOURS = {1: "#1E7B34", 0: "#C00000"}  # ✓ green, ✗ red (the symbols differ too)
 NA_STYLE = {"font_color": "#BFBFBF"}  # #N/A chart gaps, shown discreetly
@@ -162,6 +163,8 @@ def write(sheets: list[Sheet], target, macros: bool = False) -> None:
             widths[col] = max(widths.get(col, DEFAULT_WIDTH), width)
         for col, width in sorted(widths.items()):
             ws.set_column(f"{col}:{col}", width)
+        for row, height in sorted(sheet.row_heights.items()):
+            ws.set_row(row, height)
         for cell in sheet.cells:
             fmt = formats.get(cell.style)
             if cell.is_formula:

@@ -39,6 +39,7 @@ class Sheet:
     na_ranges: list[str] = field(default_factory=list)
     column_widths: dict[str, float] = field(default_factory=dict)
     defined_names: dict[str, str] = field(default_factory=dict)  # workbook-level name -> cell here
+    row_heights: dict[int, float] = field(default_factory=dict)  # zero-based row -> points
 
     def result(self, cls, **fields):
         """This sheet's cells and parts as a `cls` (a Sheet subclass) with its own `fields`."""

@@ -34,6 +34,19 @@ TS = SHEETS["time_state"]
 EXACT = 1e-9  # round-off allowance, relative, of the checks that involve no finite difference
 COARSE_GRID = 0.5  # rate·Δt above this: the differences are too rough to check (the note says)
 EMPTY = ""
+LINE = 15  # points a line of wrapped 11-point text takes
+
+
+def _lines(text: str, width: float) -> int:
+    """Lines a wrapped text takes in a column `width` characters wide (words kept whole, ~0.9
+    of the width filled with Calibri's average character)."""
+    lines, used = 1, 0
+    for word in text.split():
+        if used and used + 1 + len(word) > 0.9 * width:
+            lines, used = lines + 1, len(word)
+        else:
+            used += len(word) + (1 if used else 0)
+    return lines
 
 
 @dataclass(kw_only=True)
@@ -58,6 +71,7 @@ def build(ms: MassSpringSheet, ts: TimeStateSheet, chosen: tuple[Task, ...]) -> 
     c, tab = L.cells, L.tables["table"]
     sh.put(c["title"], TEXTS["title"], style="title")
     sh.put(c["note"], TEXTS["note"], style="text")
+    sh.put(c["how"], TEXTS["how"], style="text")
     for cell, text in L.labels.items():
         sh.put(cell, text, style=L.label_style(cell))
     params = _parameters(sh, ms)
@@ -66,11 +80,15 @@ def build(ms: MassSpringSheet, ts: TimeStateSheet, chosen: tuple[Task, ...]) -> 
     checks = {}
     for i, task in enumerate(TASKS):
         done_for_you = "" if task.name in names else " (filled in for you)"
-        sh.put(tab.cell("task", i), task.title, style="label_left")
-        sh.put(tab.cell("cells", i), ", ".join(_span_text(n) for n in task.cells), style="wrap")
+        sh.put(tab.cell("task", i), task.title, style="task")
+        sh.put(tab.cell("cells", i), _cells_text(task), style="wrap")
         sh.put(tab.cell("what", i), task.what.format_map(places) + done_for_you, style="wrap")
         sh.put(tab.cell("hint", i), task.hint.format_map(places), style="wrap")
         sh.put(tab.cell("tests", i), task.check, style="wrap")
+        texts = {"cells": sh.content(tab.cell("cells", i)), "what": sh.content(tab.cell("what", i)),
+                 "hint": sh.content(tab.cell("hint", i)), "tests": task.check}
+        sh.row_heights[tab.first_row + i - 1] = LINE * max(_lines(t, L.column_widths[tab.columns[n]])
+                                                           for n, t in texts.items())
         check = CHECKS[task.name](ms, ts, params)
         cell = tab.cell("check", i)
         sh.arrays.append(ArrayFormula(cell, check.formula, np.array([[check.value]], dtype=object),
@@ -139,11 +157,13 @@ def _places() -> dict[str, str]:
     return out
 
 
-def _span_text(name: str) -> str:
-    """A task cell's name as the Tasks sheet shows it: 'MassSpring!C13:C513'."""
-    sheet, _, rest = name.partition(".")
-    lay = SHEETS[sheet]
-    return f"{lay.name}!{_span(lay, rest)}"
+def _cells_text(task: Task) -> str:
+    """A task's cells as the Tasks sheet shows them: 'MassSpring!L16, L17, N13:N37'."""
+    by_sheet: dict[str, list[str]] = {}
+    for name in task.cells:
+        sheet, _, rest = name.partition(".")
+        by_sheet.setdefault(sheet, []).append(_span(SHEETS[sheet], rest))
+    return "; ".join(f"{SHEETS[s].name}!{', '.join(spans)}" for s, spans in by_sheet.items())
 
 
 def _span(lay, rest: str) -> str:
@@ -151,7 +171,7 @@ def _span(lay, rest: str) -> str:
     if kind in lay.tables and col:
         return lay.tables[kind].span(col)
     if rest == "rotation":
-        return ",".join(block(lay.cells[n]) for n in ("Rv", "Ru", "Rt", "T"))
+        return ", ".join(block(lay.cells[n]) for n in ("Rv", "Ru", "Rt", "T"))
     if rest == "projection":
         tab = lay.tables["table"]
         return f"{tab.cell('x', 0)}:{tab.cell('z', tab.rows - 1)}"
