@@ -298,11 +298,44 @@ def test_exercise_is_byte_identical_when_rebuilt(tmp_path):
     (("--exercise", "--tasks", "FOO"), "--tasks"),
     (("--exercise", "--tasks", ","), "--tasks"),
     (("--tasks", "U"), "--tasks needs --exercise"),
-    (("--exercise", "-o", "ex.xlsm"), "--exercise"),
-    (("--exercise", "--macros"), "--exercise"),
 ])
 def test_cli_refuses_bad_exercise_options(tmp_path, args, names):
     refused(tmp_path, *args, names=names)
+
+
+def test_exercise_macro_moves_the_time_and_holds_no_formula(tmp_path):
+    """The exercise's .xlsm: LibreOffice runs its Animate, which steps the t scroll bar's cell
+    to the last row (so the current time ends at the table's last time: the students' own
+    formulas animate); its module holds no formula, the bars run no macro, the button runs it."""
+    import json
+    import subprocess
+
+    from oletools.olevba import VBA_Parser
+    from spreadsheets import uno_python
+
+    r = run(tmp_path, "--exercise", "--tasks", "SPRING", "--macros")
+    assert r.returncode == 0, r.stderr
+    path = tmp_path / "mass_spring_exercise.xlsm"
+    parser = VBA_Parser(str(path))
+    source = "\n".join(code for _, _, name, code in parser.extract_macros() if name.startswith("Animation"))
+    parser.close()
+    assert "Sub Animate()" in source and '"=' not in source and "ResetAnimation" not in source
+    with zipfile.ZipFile(path) as z:
+        props = [z.read(n).decode() for n in z.namelist() if n.startswith("xl/ctrlProps/")]
+        sheets = [z.read(f"xl/worksheets/sheet{i}.xml").decode() for i in (1, 2)]
+    assert sum('objectType="Scroll"' in x for x in props) == 9  # 6 on MassSpring, 3 on TimeState
+    assert [x.count(' macro="') for x in sheets] == [1, 0]  # the button's only: no bar runs one
+    helper = MS.tables["helpers"].cell("position", 5)  # the t bar's (controls.toml's sixth)
+    refs = [f"{MS.name}!{helper}", f"{MS.name}!{MS.cells['time']}",
+            f"{MS.name}!{TAB.cell('t', TAB.rows - 1)}"]
+    url = "vnd.sun.star.script:VBAProject.Animation.Animate?language=Basic&location=document"
+    out = subprocess.run([uno_python(), str(Path(__file__).parent / "uno_run_macro.py"), str(path), url,
+                          str(tmp_path / "profile"), json.dumps(refs)], capture_output=True, text=True,
+                         timeout=300)
+    assert out.returncode == 0, out.stderr[-3000:]
+    got = json.loads(out.stdout.strip().splitlines()[-1])
+    assert got[refs[0]] == TAB.rows - 1
+    assert got[refs[1]] == got[refs[2]] == pytest.approx(20.0)
 
 
 def test_formulas_engine_agrees_on_the_checks(books):

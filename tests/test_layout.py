@@ -124,10 +124,10 @@ def test_product_code_writes_no_address():
     with open(ROOT / "templates" / "controls.toml", "rb") as f:
         controls = tomllib.load(f)
     found += [f"controls.toml {key} = {v!r}" for key, v in _toml_strings(controls) if ADDRESS.search(v)]
-    bas = (ROOT / "templates" / "vba" / "Animation.bas").read_text(encoding="cp1252")
-    for n, line in enumerate(bas.splitlines(), 1):
-        if ADDRESS.search(line) or re.search(r"\b(MassSpring|TimeState)\b|\b\d{2,}\b", line):
-            found.append(f"Animation.bas:{n}: {line.strip()}")
+    for bas in sorted((ROOT / "templates" / "vba").glob("*.bas")):
+        for n, line in enumerate(bas.read_text(encoding="cp1252").splitlines(), 1):
+            if ADDRESS.search(line) or re.search(r"\b(MassSpring|TimeState)\b|\b\d{2,}\b", line):
+                found.append(f"{bas.name}:{n}: {line.strip()}")
     assert not found, "\n".join(found)
 
 

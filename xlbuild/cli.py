@@ -133,7 +133,11 @@ def main(argv: list[str] | None = None) -> int:
         sheets = exercise.build(params, tasks, charts.Axes(**bounds))
     else:
         sheets = workbook.build(params, charts.Axes(**bounds))
-    data = workbook.package(sheets, macros=out.suffix.lower() == ".xlsm")
+    xlsm = out.suffix.lower() == ".xlsm"
+    if args.exercise:
+        data = exercise.package(sheets, macros=xlsm)
+    else:
+        data = workbook.package(sheets, macros=xlsm)
     try:  # only writing is guarded: an OSError while building is a bug, and keeps its traceback
         output.write_atomic(out, data)
     except OSError as e:
@@ -157,14 +161,11 @@ def main(argv: list[str] | None = None) -> int:
 
 def _tasks(args, out):
     """The exercise's tasks and the ones a chosen task takes along; refuses --tasks without
-    --exercise, and the exercise as .xlsm (its macro would overwrite the students' formulas)."""
+    --exercise."""
     if not args.exercise:
         if args.tasks is not None:
             raise ParameterError("--tasks needs --exercise")
         return (), ()
-    if out.suffix.lower() == ".xlsm":
-        raise ParameterError("--exercise writes .xlsx only for now: the Animation macro would "
-                             "overwrite the students' own formulas (see README)")
     from .exercise import TaskError, choose
 
     try:

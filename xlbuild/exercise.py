@@ -90,6 +90,26 @@ def empty_cells(tasks: tuple[Task, ...]) -> dict[str, frozenset[str]]:
     return {key: frozenset(v) for key, v in out.items()}
 
 
+MACRO = TEMPLATES / "vba" / "ExerciseAnimation.bas"
+
+
+def package(sheets: list, macros: bool = False) -> bytes:
+    """The exercise's .xlsx bytes (.xlsm with `macros`: its Animate moves the t scroll bar,
+    so the students' own formulas animate; nothing is overwritten, so nothing is reset)."""
+    from . import workbook
+
+    return workbook.package(sheets, macros, macro(sheets) if macros else None)
+
+
+def macro(sheets: list) -> str:
+    """templates/vba/ExerciseAnimation.bas for the built sheets: the t bar's cell and range."""
+    ms = sheets[0]
+    anchor = SHEETS["mass_spring"].scroll_bars["time"]
+    bar = next(b for b in ms.scroll_bars if b.anchor == anchor)
+    text = MACRO.read_text(encoding="cp1252")
+    return text.format_map({"ms": ms.name, "helper": bar.link, "last": bar.max})
+
+
 def build(params: Params | None = None, tasks: tuple[Task, ...] = TASKS, axes=None) -> list:
     """The exercise's sheets: MassSpring and TimeState with the tasks' cells empty, then Tasks."""
     from . import charts

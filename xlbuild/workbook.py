@@ -82,15 +82,17 @@ BUTTON = sliders.BUTTON
 VBA_SOURCE = TEMPLATES / "vba" / "Animation.bas"
 
 
-def package(sheets: list[Sheet], macros: bool = False) -> bytes:
+def package(sheets: list[Sheet], macros: bool = False, module: str | None = None) -> bytes:
     """The .xlsx bytes of `sheets` (.xlsm with `macros`): XlsxWriter's package plus the form
     controls it cannot write as Excel 2010+ stores them; in the .xlsm the Animation button, and
-    every scroll bar runs the macro that resets the animation."""
+    every scroll bar runs the macro that resets the animation. `module` replaces the Animation
+    module's source (the exercise's, which overwrites nothing: no reset, no macro on the bars)."""
     buf = io.BytesIO()
-    write(sheets, buf, macros)
+    write(sheets, buf, macros, module)
     found: list[controls.Control] = [bar for sheet in sheets for bar in sheet.scroll_bars]
     if macros:
-        found = [replace(bar, macro=BUTTON["on_scroll"]) for bar in found]
+        if module is None:
+            found = [replace(bar, macro=BUTTON["on_scroll"]) for bar in found]
         found.append(controls.Button(MASS_SPRING.name, MASS_SPRING.cells["button"], BUTTON["caption"],
                                      BUTTON["macro"], BUTTON["width"], BUTTON["height"],
                                      f"{BUTTON['caption']} button"))
@@ -140,12 +142,13 @@ def _vba_places(tab, names) -> dict:
     return out
 
 
-def write(sheets: list[Sheet], target, macros: bool = False) -> None:
+def write(sheets: list[Sheet], target, macros: bool = False, module: str | None = None) -> None:
     """Write `sheets` with XlsxWriter to a path or a binary file object (no form controls:
-    package() adds them); with `macros`, the VBA project too."""
+    package() adds them); with `macros`, the VBA project too (`module`: the Animation module's
+    source, by default animation_macro's)."""
     wb = xlsxwriter.Workbook(target, {"in_memory": True})
     if macros:
-        modules = {"Animation": animation_macro(sheets)}
+        modules = {"Animation": animation_macro(sheets) if module is None else module}
         documents = {"ThisWorkbook": "workbook"}
         documents.update({f"Sheet{i + 1}": "worksheet" for i in range(len(sheets))})
         wb.add_vba_project(io.BytesIO(vba.build_vba_project(modules, document_modules=documents)),
