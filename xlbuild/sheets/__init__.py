@@ -49,29 +49,21 @@ class Sheet:
     def values(self, span: str) -> list:
         """The values a range shows, top to bottom then left to right: a formula's cached value,
         a number, or None for an empty or #N/A cell (what a chart's cache leaves out)."""
-        first, _, last = span.partition(":")
-        (r0, c0), (r1, c1) = rc(first), rc(last or first)
-        grid = self._grid()
-        out = []
-        for c in range(c0, c1 + 1):
-            for r in range(r0, r1 + 1):
-                cell = grid.get((r, c))
-                v = None if cell is None else cell.value if cell.is_formula else cell.content
-                out.append(None if isinstance(v, str) else float(v) if v is not None else None)
-        return out
+        return [None if v is None or isinstance(v, str) else float(v)
+                for v in self.cached(span, by_column=True)]
 
-    def cached(self, span: str) -> list:
-        """What a range holds as a file caches it, row by row: a number, a text (an error such
-        as '#N/A' included), or None for an empty cell."""
+    def cached(self, span: str, by_column: bool = False) -> list:
+        """What a range holds as a file caches it, row by row (column by column with
+        `by_column`): a number, a text (an error such as '#N/A' included), or None for an empty
+        cell."""
         first, _, last = span.partition(":")
         (r0, c0), (r1, c1) = rc(first), rc(last or first)
         grid = self._grid()
-        out = []
-        for r in range(r0, r1 + 1):
-            for c in range(c0, c1 + 1):
-                cell = grid.get((r, c))
-                out.append(None if cell is None else cell.value if cell.is_formula else cell.content)
-        return out
+        places = [(r, c) for c in range(c0, c1 + 1) for r in range(r0, r1 + 1)] if by_column else \
+            [(r, c) for r in range(r0, r1 + 1) for c in range(c0, c1 + 1)]
+        cells = (grid.get(place) for place in places)
+        return [None if cell is None else cell.value if cell.is_formula else cell.content
+                for cell in cells]
 
     def content(self, ref: str):
         """What cell `ref` holds: a number, a text, or a formula's text."""

@@ -98,7 +98,7 @@ def build(ms: MassSpringSheet, ts: TimeStateSheet, chosen: tuple[Task, ...]) -> 
     span = f"{tab.cell('check', 0)}:{tab.cell('check', tab.rows - 1)}"
     done = float(sum(v for v in checks.values() if v != EMPTY))
     sh.put(c["done"], f"=SUM({span})", done, "flag")
-    sh.put(c["of"], f"of {len(TASKS)}", style="text")
+    sh.put(c["of"], TEXTS["of"].format(tasks=len(TASKS)), style="text")
     assert tab.rows == len(TASKS), "layout.toml: the Tasks table needs a row per task"
     return sh.result(TasksSheet, checks=checks, done=done)
 
