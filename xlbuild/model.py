@@ -10,7 +10,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-UNDER, CRITICAL, OVER = "under-damped", "critically damped", "over-damped"
+from .texts import REGIME, WARNING
+
+UNDER, CRITICAL, OVER = REGIME["under"], REGIME["critical"], REGIME["over"]
 
 CRITICAL_BAND = 1e-12
 """c² − 4mk counts as 0 (critical damping) when |c² − 4mk| ≤ CRITICAL_BAND·4mk.
@@ -85,8 +87,7 @@ def period(m: float, c: float, k: float) -> float | None:
     return float(4 * np.pi * m / np.sqrt(-d)) if d < 0 else None
 
 
-COARSE = "Δt is too coarse to show the motion: make Δt smaller"
-SHORT = "the table ends before the motion shows: make Δt larger"
+COARSE, SHORT = WARNING["coarse"], WARNING["short"]
 ROWS_PER_PERIOD = 10  # fewer rows a period draw a false curve (aliasing)
 ROWS_PER_DECAY = 2  # a decay faster than two rows is gone by the third
 TABLE_FRACTION = 4  # a table shorter than a quarter of a period (or decay time) shows no motion

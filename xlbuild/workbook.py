@@ -18,6 +18,7 @@ from . import charts, controls, output, sliders, vba
 from .layout import MASS_SPRING, SHEETS
 from .params import TEMPLATES, Params
 from .sheets import Sheet, col_index, mass_spring, rc, time_state
+from .texts import TEXT
 
 # Fixed so that two builds with the same inputs are byte-identical.
 DOCUMENT_DATE = _dt.datetime(2010, 1, 1)
@@ -95,7 +96,7 @@ def package(sheets: list[Sheet], macros: bool = False, module: str | None = None
             found = [replace(bar, macro=BUTTON["on_scroll"]) for bar in found]
         found.append(controls.Button(MASS_SPRING.name, MASS_SPRING.cells["button"], BUTTON["caption"],
                                      BUTTON["macro"], BUTTON["width"], BUTTON["height"],
-                                     f"{BUTTON['caption']} button"))
+                                     TEXT["controls"]["button"].format(caption=BUTTON["caption"])))
     return controls.add_controls(buf.getvalue(), found) if found else buf.getvalue()
 
 

@@ -15,6 +15,7 @@ from .. import model, sliders
 from ..layout import MASS_SPRING as L
 from ..layout import absolute
 from ..params import Params
+from ..texts import TEXT
 from . import Cell, Sheet, col_index
 
 NA = "#N/A"  # the cached value of NA(): charts leave the point out
@@ -113,8 +114,7 @@ def current_row(time: float, dt: float, rows: int) -> int:
     return max(1, min(rows, r + 1)) - 1
 
 
-SLIDER_NOTE = ("Move a scroll bar to change m, c, k, u₀, v₀ or the time t; typing a value over "
-               "a yellow cell replaces its scroll bar's formula.")
+SLIDER_NOTE = TEXT["mass_spring"]["note"]
 
 
 def build(p: Params, empty: frozenset[str] = frozenset()) -> MassSpringSheet:
@@ -192,16 +192,17 @@ def _derived(sh: Sheet, p: Params, empty: frozenset[str]) -> None:
     period = model.period(p.m, p.c, p.k)
     # period, λ₁, λ₂ and the Δt warning from c² − 4mk, not from ω and α (C7, E7): in the
     # exercise those cells are the student's, empty at first, and nothing else may turn #DIV/0!
-    sh.put(c["period"], f'=IF({c["disc"]}<0,4*PI()*{m_}/SQRT(-{c["disc"]}),"none")',
-           "none" if period is None else period, "derived")
+    none, complex_ = TEXT["derived"]["none"], TEXT["derived"]["complex"]
+    sh.put(c["period"], f'=IF({c["disc"]}<0,4*PI()*{m_}/SQRT(-{c["disc"]}),"{none}")',
+           none if period is None else period, "derived")
     sh.put(c["regime"],
            f'=IF({c["disc"]}<0,"{model.UNDER}",IF({c["disc"]}=0,"{model.CRITICAL}","{model.OVER}"))',
            model.regime(p.m, p.c, p.k), "text")
     sh.put(c["beta"], f"=SQRT(MAX({c['disc']},0))/(2*{m_})", model.beta(p.m, p.c, p.k), "derived")
-    l1, l2 = model.roots(p.m, p.c, p.k) if d >= 0 else ("complex", "complex")
-    sh.put(c["lambda1"], f'=IF({c["disc"]}<0,"complex",-2*{k_}/({c_}+2*{m_}*{c["beta"]}))',
+    l1, l2 = model.roots(p.m, p.c, p.k) if d >= 0 else (complex_, complex_)
+    sh.put(c["lambda1"], f'=IF({c["disc"]}<0,"{complex_}",-2*{k_}/({c_}+2*{m_}*{c["beta"]}))',
            l1, "derived")
-    sh.put(c["lambda2"], f'=IF({c["disc"]}<0,"complex",-({c_}+2*{m_}*{c["beta"]})/(2*{m_}))',
+    sh.put(c["lambda2"], f'=IF({c["disc"]}<0,"{complex_}",-({c_}+2*{m_}*{c["beta"]})/(2*{m_}))',
            l2, "derived")
 
 

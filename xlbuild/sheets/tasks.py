@@ -79,7 +79,7 @@ def build(ms: MassSpringSheet, ts: TimeStateSheet, chosen: tuple[Task, ...]) -> 
     names = [t.name for t in chosen]
     checks = {}
     for i, task in enumerate(TASKS):
-        done_for_you = "" if task.name in names else " (filled in for you)"
+        done_for_you = "" if task.name in names else TEXTS["filled"]
         sh.put(tab.cell("task", i), task.title, style="task")
         sh.put(tab.cell("cells", i), _cells_text(task), style="wrap")
         sh.put(tab.cell("what", i), task.what.format_map(places) + done_for_you, style="wrap")
