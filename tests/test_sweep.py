@@ -353,8 +353,7 @@ def test_the_time_step_warning_follows_the_scroll_bars(tmp_path):
     from xlbuild import model, sliders
 
     path = save(Params(), tmp_path / "default.xlsx")
-    bars = {s.key: s for s in sliders.plan("mass_spring", dict(vars(Params()), time=TAB.rows - 1,
-                                                                time_rows=TAB.rows))}
+    bars = {s.key: s for s in sliders.plan("mass_spring", dict(vars(Params()), time=TAB.rows - 1))}
 
     def at(**values):  # the helper positions that put m, k, c at these values
         return {f"{MS.name}!{bars[k].helper}": round(v * bars[k].divisor - bars[k].shift)

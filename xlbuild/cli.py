@@ -122,21 +122,19 @@ def main(argv: list[str] | None = None) -> int:
         bounds = {f"{n}_max": _axis(n, getattr(args, f"{n}_axis")) for n, _, _ in AXES}
         out = output.check(default if args.output is None else args.output, args.macros)
         tasks, added = _tasks(args, out)
-    except (ParameterError, ValueError) as e:
+    except ParameterError as e:
         return _fail(str(e))
 
     from . import charts, model, workbook  # after validation: bad input costs no NumPy import
 
+    xlsm = out.suffix.lower() == ".xlsm"
     if args.exercise:
         from . import exercise
 
         sheets = exercise.build(params, tasks, charts.Axes(**bounds))
-    else:
-        sheets = workbook.build(params, charts.Axes(**bounds))
-    xlsm = out.suffix.lower() == ".xlsm"
-    if args.exercise:
         data = exercise.package(sheets, macros=xlsm)
     else:
+        sheets = workbook.build(params, charts.Axes(**bounds))
         data = workbook.package(sheets, macros=xlsm)
     try:  # only writing is guarded: an OSError while building is a bug, and keeps its traceback
         output.write_atomic(out, data)

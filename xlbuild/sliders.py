@@ -99,8 +99,9 @@ def exact_position(value: float, divisor: float, shift: int) -> float:
 
 def plan(sheet_key: str, values: dict[str, float]) -> list[Slider]:
     """The sheet's sliders for a build whose controlled values are `values` (key -> value; a
-    'rows' slider takes the row index). Ranges widen to include each value. Where each goes is
-    the layout's: the cell it drives, the range it covers, its row of the helper block."""
+    'rows' slider takes the row index, over the sheet's table). Ranges widen to include each
+    value. Where each goes is the layout's: the cell it drives, the range it covers, its row of
+    the helper block."""
     spec, layout = SPEC[sheet_key], SHEETS[sheet_key]
     helpers = layout.tables["helpers"]
     keys = list(spec)
@@ -116,7 +117,7 @@ def plan(sheet_key: str, values: dict[str, float]) -> list[Slider]:
         cell, anchor, helper = layout.cells[key], layout.scroll_bars[key], helpers.cell("position", i)
         v = values[key]
         if s.get("rows"):
-            n = int(values[f"{key}_rows"])
+            n = layout.tables["table"].rows
             out.append(Slider(key, s["label"], cell, helper, anchor, 1, 0, 0, n - 1, float(v),
                               rows=True))
             continue

@@ -124,7 +124,7 @@ def problems(p: Params, config: Config) -> list[str]:
                        f"{shown(bar['min'])} to {shown(bar['max'])}")
     if model.regime(p.m, p.c, p.k) != config.regime:
         out.append(f"regime {model.regime(p.m, p.c, p.k)}, not {config.regime}")
-    held = sliders.plan("mass_spring", {**vars(p), "time": 0, "time_rows": 2})
+    held = sliders.plan("mass_spring", {**vars(p), "time": 0})
     out += [f"{s.key} = {shown(getattr(p, s.key))} has no scroll-bar position" for s in held if not s.holds]
     t_end = (MASS_SPRING.tables["table"].rows - 1) * p.dt
     warning = model.sampling_warning(p.m, p.c, p.k, p.dt, t_end)

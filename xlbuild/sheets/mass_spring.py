@@ -134,8 +134,10 @@ def build(p: Params, empty: frozenset[str] = frozenset()) -> MassSpringSheet:
     _derived(sh, p, empty)
     t = model.times(p.dt, tab.rows)
     u, v = model.motion(p.m, p.c, p.k, p.u0, p.v0, t)
-    held_t = np.zeros(tab.rows) if "table.t" in empty else t
-    held_u, held_v = model.motion(p.m, p.c, p.k, p.u0, p.v0, held_t)
+    held_t, held_u, held_v = t, u, v
+    if "table.t" in empty:  # every row's u and v computed at t = 0
+        held_t = np.zeros(tab.rows)
+        held_u, held_v = model.motion(p.m, p.c, p.k, p.u0, p.v0, held_t)
     held = Held(held_t, np.zeros(tab.rows) if "table.u" in empty else held_u,
                 np.zeros(tab.rows) if "table.v" in empty else held_v)
     now, flag, warning = _current_time(sh, p, bars["time"], held.t)
@@ -157,7 +159,7 @@ def _inputs(sh: Sheet, p: Params) -> tuple[dict[str, sliders.Slider], Params]:
     parameters as the sheet holds them (a bar's value, to its last bit)."""
     c, tab = L.cells, L.tables["table"]
     sh.put(c["note"], SLIDER_NOTE, style="text")
-    bars = sliders.put(sh, "mass_spring", {**vars(p), "time": tab.rows - 1, "time_rows": tab.rows})
+    bars = sliders.put(sh, "mass_spring", {**vars(p), "time": tab.rows - 1})
     p = replace(p, **{k: b.value() for k, b in bars.items() if not b.rows})
     for cell, text in L.labels.items():
         sh.put(cell, text, style=L.label_style(cell))

@@ -196,10 +196,7 @@ def build(p: Params, mass_spring: MassSpringSheet, empty: frozenset[str] = froze
     }
     for name, array in arrays.items():
         if name in empty:
-            rows, cols = array.values.shape
-            for i in range(rows):
-                for j in range(cols):
-                    sh.put(offset(array.first, i, j), None, style="todo")
+            _todo(sh, array.first, *array.values.shape)
         else:
             sh.arrays.append(array)
     if "projection" in empty:
@@ -208,6 +205,13 @@ def build(p: Params, mass_spring: MassSpringSheet, empty: frozenset[str] = froze
     return sh.result(TimeStateSheet, angles=tuple(angles), scale=s, T=T, S=S,
                      projection=projection, axis_points=points,
                      axis_projection=axis_projection, flag=mass_spring.flag, now=mass_spring.now)
+
+
+def _todo(sh: Sheet, first: str, rows: int, cols: int) -> None:
+    """A block the exercise leaves for the student: empty cells marked to do."""
+    for i in range(rows):
+        for j in range(cols):
+            sh.put(offset(first, i, j), None, style="todo")
 
 
 def _source() -> str:
@@ -251,9 +255,7 @@ def _matrices(sh: Sheet, angles: list[float], empty: bool = False) -> np.ndarray
     Returns T = Rv × Ru × Rt (with `empty`, the exercise's to-do blocks and T = 0)."""
     if empty:
         for name in ("Rv", "Ru", "Rt"):
-            for i in range(3):
-                for j in range(3):
-                    sh.put(offset(L.cells[name], i, j), None, style="todo")
+            _todo(sh, L.cells[name], 3, 3)
         return np.zeros((3, 3))
     mats = {}
     for name, angle, degrees in zip(("Rv", "Ru", "Rt"), ("theta_v", "theta_u", "theta_t"), angles):
