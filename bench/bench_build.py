@@ -5,12 +5,18 @@ Prints, as medians of several runs:
     charts, scroll bars);
   - the floor: the same cells and formulas written by a bare XlsxWriter loop from precomputed
     values, which no generator can beat, and the ratio of the two (target <= 1.5);
+  - 20 different workbooks built and packaged one after another in one process (Params(m=1 +
+    0.1 i)), per workbook, as a worker of `xlbuild class` builds them past its first one;
   - the CLI's wall time, `python -m xlbuild` in a fresh process (target <= 0.4 s);
   - the CLI's peak resident memory (target <= 80 MB).
-Where the time goes (default workbook, 2 cores): imports ~170 ms (NumPy ~55, XlsxWriter ~50);
-building the cells ~10 ms; XlsxWriter writing them ~105 ms (its per-formula regex checks
-dominate); the charts' cached points ~40 ms; the scroll bars' re-zip ~30 ms (every part is
-inflated and deflated again; copying untouched entries raw would save most of it).
+Where the time goes (default workbook, 2 cores, a quiet run; a process past its first two or
+three workbooks, ~150-165 ms each): imports ~160 ms once (NumPy ~50, XlsxWriter ~30); building
+the cells ~15 ms; XlsxWriter taking the cells ~20 ms (was ~90: its per-formula regex checks,
+which workbook._Worksheet now does once per formula text and process), writing the sheets' XML
+~35 ms, the charts' XML with their cached points ~32 ms, zipping ~22 ms; the scroll bars ~30 ms
+(was ~40: untouched parts are copied raw; left are deflating the two changed sheets, ~1 MB,
+~15 ms, and the sheet-XML edits ~15 ms). A process's first workbook is ~100 ms slower (the
+regex checks, ~65 ms, and warming up); the medians above leave it out.
 Run: python bench/bench_build.py [--runs N]
 """
 from __future__ import annotations
@@ -80,6 +86,7 @@ def main():
     runs = ap.parse_args().runs
     p = Params()
     build = timed(lambda: workbook.package(workbook.build(p)), runs)
+    series = timed(lambda: [workbook.package(workbook.build(Params(m=1 + i * 0.1))) for i in range(20)], 1)
     floor = timed(floor_writer(workbook.build(p)), runs)
     with tempfile.TemporaryDirectory() as d:
         cli_run(d)  # warm the file cache
@@ -90,6 +97,7 @@ def main():
     print(f"build (in process)  {build * 1000:7.1f} ms   median of {runs}")
     print(f"floor (bare loop)   {floor * 1000:7.1f} ms")
     print(f"ratio               {build / floor:7.2f}      target <= 1.5")
+    print(f"20 in a row         {series / 20 * 1000:7.1f} ms   per workbook")
     print(f"CLI wall            {statistics.median(walls):7.3f} s    target <= 0.4")
     print(f"CLI peak RSS        {rss:7.1f} MB   target <= 80")
     heavy = {"openpyxl", "formulas", "scipy"}

@@ -62,7 +62,34 @@ class _Worksheet(xlsxwriter.worksheet.Worksheet):
     """XlsxWriter's worksheet, writing each number cell with its shortest exact digits (repr),
     as Excel writes 17: XlsxWriter's 16 would move a 17-digit input, and a scroll bar's helper
     position, by a unit of the last place, so the cached values would not be what the cells
-    compute from the file."""
+    compute from the file.
+
+    It also remembers, per process, the text XlsxWriter stores for each plain formula (one it
+    keeps as a normal formula: not dynamic-array, not ``{...}``): its checks and rewrites
+    (``_has_dynamic_function``, ``_prepare_formula``, regexes over the whole text) were ~30 % of
+    writing a workbook, and a class set's workbooks all have the same formula texts. The text
+    depends only on the formula and the workbook's ``use_future_functions``; every other case,
+    and every first sight of a formula, is XlsxWriter's own code."""
+
+    _stored: dict[tuple[str, bool], str] = {}  # (formula, use_future_functions) -> stored text
+    _STORED_MAX = 100_000  # a bound, for processes that write many different formulas
+
+    def _write_formula(self, row, col, formula, cell_format=None, value=0):
+        key = (formula, self.use_future_functions)
+        stored = self._stored.get(key)
+        if stored is None:
+            error = super()._write_formula(row, col, formula, cell_format, value)
+            cell = self.table.get(row, {}).get(col) if error == 0 else None
+            if type(cell) is xlsxwriter.worksheet.CellFormulaTuple and len(self._stored) < self._STORED_MAX:
+                self._stored[key] = cell.formula
+            return error
+        # XlsxWriter's _write_formula for a plain formula, with its stored text known
+        if self._check_dimensions(row, col):
+            return -1
+        if self.constant_memory and row > self.previous_row:
+            self._write_single_row(row)
+        self.table[row][col] = xlsxwriter.worksheet.CellFormulaTuple(stored, cell_format, value)
+        return 0
 
     def _xml_number_element(self, number, attributes=[]) -> None:  # noqa: B006 (XlsxWriter's)
         text = repr(float(number))
