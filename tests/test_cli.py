@@ -255,7 +255,7 @@ def test_failed_write_leaves_existing_file_and_no_temp(tmp_path, monkeypatch):
     target = tmp_path / "lesson.xlsx"
     target.write_bytes(b"old")
 
-    def broken(sheets, out, macros=False, module=None):
+    def broken(sheets, out, macros=False, module=None, identity=None):
         out.write(b"PK partial")
         raise OSError("disk full")
 

@@ -31,6 +31,7 @@ from cases import CASES
 from openxml_audit import FileFormat, OpenXmlValidator
 from test_excel_form import SHEETS, Book, X, q, read_sheet
 
+from xlbuild import classset
 from xlbuild.params import Params
 from xlbuild.workbook import save
 
@@ -50,6 +51,12 @@ VARIANTS = {
     "angles-400_-725.5_90.xlsm": (dict(theta_v=400, theta_u=-725.5, theta_t=90), ".xlsm"),
     "tiny-angle-1e-30-no-bar.xlsx": (dict(theta_v=1e-30), ".xlsx"),
     "u0-1e-200-no-bar.xlsm": (dict(u0=1e-200), ".xlsm"),
+}
+# a class set's workbooks (issue 13): the student in the custom document properties and a cell;
+# id -> (Params keywords, the exercise's tasks or None, suffix, the roster's name)
+CLASS_VARIANTS = {
+    "class-finished.xlsx": (dict(m=2.5, k=90), None, ".xlsx", 'Zoë <&> "O\'Brien" 😀 ' + "é" * 200),
+    "class-exercise.xlsm": ({}, ("OMEGA_ALPHA", "U", "V", "PROJECTION"), ".xlsm", "Ana Silva"),
 }
 NO_FINDINGS = "expected to open cleanly (no findings)"
 
@@ -104,6 +111,10 @@ def built(tmp_path_factory) -> dict[str, Path]:
     out = tmp_path_factory.mktemp("audit")
     paths = {name: save(Params(**params), out / f"{i}{suffix}")
              for i, (name, (params, suffix)) in enumerate(VARIANTS.items())}
+    for i, (name, (params, tasks, suffix, student)) in enumerate(CLASS_VARIANTS.items()):
+        paths[name] = out / f"class{i}{suffix}"
+        classset.build_one(classset.Job(Params(**params), f"id-{i}", student, 7, tasks,
+                                        suffix == ".xlsm", str(paths[name])))
     default = paths["figure2.xlsx"]
     order, attribute = _out_of_order(default), _undeclared_attribute(default)
     paths["broken-order"] = _rezip(default, out / "order.xlsx", dict([order]))
@@ -132,7 +143,7 @@ def audit(built) -> dict[tuple[str, str, int], tuple[bool, list[str], list[str]]
 
 
 @pytest.mark.parametrize("file_format", [f.value for f in FORMATS])
-@pytest.mark.parametrize("variant", VARIANTS)
+@pytest.mark.parametrize("variant", [*VARIANTS, *CLASS_VARIANTS])
 def test_every_variant_has_no_finding(audit, variant, file_format):
     """The SDK's schema and semantic rules find nothing in the workbook (all findings listed)."""
     is_valid, findings, _ = audit[variant, file_format, 0]

@@ -61,6 +61,9 @@ def test_an_id_only_roster_and_blank_lines_and_spaces():
     ("", "empty roster"),
     ("id,name\n", "no student"),
     ("id\x00,name\n", "not a text file"),
+    ("id\n" + "x" * 101 + "\n", "row 2: id 'xxxxxxxxx"),
+    ("id\ns1\ts2\n", "row 2: id 's1?s2' holds a control character"),
+    ("id,name\nab,Ada\nAB,Bob\n", "row 3: id 'AB' is on row 2 too (ids differ only in case"),
 ])
 def test_bad_rosters_are_one_line_naming_the_row(text, words):
     with pytest.raises(RosterError) as e:
@@ -77,6 +80,12 @@ def test_unreadable_files(tmp_path):
     latin.write_bytes("id,name\ns1,Jo\xe3o\n".encode("latin-1"))
     with pytest.raises(RosterError, match=r"row 2: not UTF-8"):
         read(latin)
+
+
+def test_an_id_of_100_characters_is_taken_one_of_101_is_not():
+    assert parse("id\n" + "x" * 100 + "\n").students[0].id == "x" * 100
+    with pytest.raises(RosterError, match="longer than 100 characters"):
+        parse("id\n" + "x" * 101 + "\n")
 
 
 def test_a_hostile_id_is_shown_cut_and_printable():

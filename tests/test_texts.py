@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from xlbuild import exercise, workbook
+from xlbuild import classset, exercise, workbook
 from xlbuild.params import Params
 
 TEMPLATES = Path(__file__).resolve().parents[1] / "templates"
@@ -91,6 +91,9 @@ def books(tmp_path_factory):
                        ("exercise.xlsm", exercise.package(exercise.build(Params()), True))):
         (folder / name).write_bytes(data)
         out[name] = folder / name
+    job = classset.Job(Params(m=2), "s1", "Ada Lovelace", 0, None, False, str(folder / "class.xlsx"))
+    classset.build_one(job)  # a class set's workbook: its "Prepared for" line
+    out["class.xlsx"] = folder / "class.xlsx"
     return out
 
 
@@ -99,6 +102,7 @@ def test_the_text_reader_reads_texts(books):
     texts = shown_texts(books["finished.xlsm"])
     assert {"Parameters", "over-damped", "Time–displacement", "m scroll bar"} <= texts
     assert len(shown_texts(books["exercise.xlsm"])) > 80
+    assert "Prepared for Ada Lovelace (id s1)" in shown_texts(books["class.xlsx"])
     assert _literals('=IF(A1="",NA(),"a ""b"" c")') == ["", 'a "b" c']
     patterns = template_patterns()  # and a text the templates lack is one the test reports
     assert any(p.fullmatch("Scroll-bar positions (0–30000)") for p in patterns)
@@ -106,7 +110,7 @@ def test_the_text_reader_reads_texts(books):
     assert REFERENCES.fullmatch("MassSpring!L16, L17, N13:N37") and not REFERENCES.fullmatch("ω and α")
 
 
-@pytest.mark.parametrize("name", ["finished.xlsx", "finished.xlsm", "exercise.xlsm"])
+@pytest.mark.parametrize("name", ["finished.xlsx", "finished.xlsm", "exercise.xlsm", "class.xlsx"])
 def test_every_text_shown_comes_from_the_templates(books, name):
     patterns = template_patterns()
     stray = sorted(t for t in shown_texts(books[name])

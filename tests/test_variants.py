@@ -49,16 +49,27 @@ def test_problems_name_what_is_wrong():
     assert any("outside its scroll bar" in x for x in problems(Params(m=50), CONFIG))
     assert any("too coarse" in x for x in problems(Params(dt=1), CONFIG))
     assert problems(Params(), CONFIG) == []  # figure 2 itself is a fine variant
+    # the spring of figure 9 (L0 = 6, S = 1.5, N = 20): its coiled length 0.85·L0 − u must stay
+    # above 0 (u < 5.1 m) and its pitch at most S (u ≥ 5.1 − 21·1.5 = −26.4 m)
+    wide = Params(m=1, c=0.2, k=50, u0=5, v0=10)  # amplitude √(25 + 100/50) ≈ 5.2 m
+    assert any("pass the spring's fixed end" in x for x in problems(wide, CONFIG))
+    assert not any("spring" in x for x in problems(Params(m=1, c=0.2, k=50, u0=5, v0=0), CONFIG))
 
 
 def test_bad_configs(tmp_path):
     path = tmp_path / "c.toml"
+    ranges = (Path(__file__).resolve().parents[1] / "templates" / "class.toml").read_text()
+    ranges = ranges[ranges.index("[m]"):]
     for text, words in (('regime = "wobbly"', "regime must be one of"),
                         ('regime = "under-damped"\n[m]\nmin = 1', r"\[m\] needs min, max and step"),
-                        ("regime = ", "cannot read the config")):
+                        ("regime = ", "cannot read the config"),
+                        ('regime = "under-damped"\nkey_times = "1 s"\n' + ranges, "key_times must be a list"),
+                        ('regime = "under-damped"\nkey_times = [-1]\n' + ranges, "key_times must be a list")):
         path.write_text(text)
         with pytest.raises(VariantError, match=words):
             load_config(path)
+    path.write_text('regime = "under-damped"\nkey_times = [0.5, 3]\n' + ranges)
+    assert load_config(path).key_times == (0.5, 3.0)
 
 
 def test_a_config_with_no_valid_variant_says_so(tmp_path):

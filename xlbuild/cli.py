@@ -2,12 +2,16 @@
 from __future__ import annotations
 
 import argparse
+import os
+import re
 import sys
+from pathlib import Path
 
 from . import __version__, output
 from .params import SPECS, ParameterError, Params, check, cut, number, shown
 
 EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, as a shell reports Ctrl-C
 
 # chart axis overrides: option --NAME-axis, what it bounds, unit
 AXES = (("t", "time", "s"), ("u", "displacement", "m"), ("v", "velocity", "m/s"))
@@ -52,7 +56,8 @@ def parser() -> argparse.ArgumentParser:
         allow_abbrev=False,  # '--tim 1' is a typo, not --time-scale
         description="Write the mass-spring teaching workbook of the paper "
         "'Using a Spreadsheet to Study the Oscillatory Movement of a Mass-Spring System'.",
-        epilog="Defaults are the paper's figure 2. Example: xlbuild --m 1.9 --c 0.4 --k 51 --u0 5",
+        epilog="Defaults are the paper's figure 2. Example: xlbuild --m 1.9 --c 0.4 --k 51 --u0 5. "
+        "For one workbook per student of a roster: xlbuild class --help",
     )
     for name, spec in SPECS.items():
         p.add_argument(
@@ -111,8 +116,11 @@ def _fail(message: str) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["class"]:
+        return class_main(argv[1:])
     p = parser()
-    args = p.parse_args(_join_values(p, sys.argv[1:] if argv is None else argv))
+    args = p.parse_args(_join_values(p, argv))
     default = "mass_spring.xlsm" if args.macros else "mass_spring.xlsx"
     if args.exercise:
         default = default.replace("mass_spring", "mass_spring_exercise")
@@ -121,7 +129,7 @@ def main(argv: list[str] | None = None) -> int:
         params = Params(**values)
         bounds = {f"{n}_max": _axis(n, getattr(args, f"{n}_axis")) for n, _, _ in AXES}
         out = output.check(default if args.output is None else args.output, args.macros)
-        tasks, added = _tasks(args, out)
+        tasks, added = _tasks(args)
     except ParameterError as e:
         return _fail(str(e))
 
@@ -157,7 +165,7 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def _tasks(args, out):
+def _tasks(args):
     """The exercise's tasks and the ones a chosen task takes along; refuses --tasks without
     --exercise."""
     if not args.exercise:
@@ -179,3 +187,95 @@ def _sampling(p, t_end: float) -> str:
     T = model.period(p.m, p.c, p.k)
     what, span = ("period", T) if T is not None else ("decay time", model.decay_time(p.m, p.c, p.k))
     return f"{what} {span:.3g} s, Δt {p.dt:g} s, table 0 to {t_end:g} s"
+
+
+# -- xlbuild class ------------------------------------------------------------------------------
+
+SEED_MAX = 2**63 - 1
+
+
+def class_parser() -> argparse.ArgumentParser:
+    p = _Parser(
+        prog="xlbuild class",
+        allow_abbrev=False,
+        description="Write one workbook per student of a roster, each with the student's own "
+        "parameters, plus manifest.csv (who got which file and parameters) and key.csv (the "
+        "answers to check by hand).",
+        epilog="The roster is a CSV: id,name,email; or Moodle's or Canvas's grade export. "
+        "The same roster, seed and config always give the same files.",
+    )
+    p.add_argument("roster", metavar="ROSTER", help="the roster CSV (UTF-8, comma or semicolon)")
+    p.add_argument("-o", "--output", action=_Once, metavar="DIR", default=None, required=True,
+                   help="the folder of the class set: created if missing; an earlier class set "
+                   "there is replaced, a folder holding anything else is refused")
+    p.add_argument("--exercise", action=_Once, nargs=0, const=True, default=False,
+                   help="hand out the exercise (the students fill in the formulas) instead of "
+                   "the finished workbook")
+    p.add_argument("--tasks", action=_Once, metavar="LIST", default=None,
+                   help="with --exercise, the tasks left to the students (default: all): "
+                   + ", ".join(_task_names()))
+    p.add_argument("--macros", action=_Once, nargs=0, const=True, default=False,
+                   help="write .xlsm files with the Animation button")
+    p.add_argument("--seed", action=_Once, metavar="N", default="0",
+                   help="the number the parameters are drawn from (default 0): another seed, "
+                   "other parameters for every student")
+    p.add_argument("--config", action=_Once, metavar="FILE", default=None,
+                   help="a TOML file of ranges and regime like templates/class.toml (default: "
+                   "the paper's under-damped case)")
+    return p
+
+
+def class_main(argv: list[str]) -> int:
+    """xlbuild class: check everything, then build the set (nothing is written on bad input)."""
+    import time
+
+    from . import classset, roster, variants
+
+    p = class_parser()
+    args = p.parse_args(_join_values(p, argv))
+    start = time.perf_counter()
+    try:
+        seed = _seed(args.seed)
+        tasks, added = _tasks(args)
+        order = classset.Order(roster.read(args.roster), seed, variants.load_config(args.config),
+                               tuple(t.name for t in tasks) if args.exercise else None, args.macros)
+        folder = args.output
+        classset.refuse_foreign(Path(os.path.realpath(folder)), folder)
+        chosen = classset.plan(order)
+    except (ParameterError, roster.RosterError, variants.VariantError) as e:
+        return _fail(str(e))
+    if added:
+        print(f"xlbuild: note: --tasks takes {', '.join(added)} along (their formulas need the "
+              "chosen tasks' cells)", file=sys.stderr)
+    bar = _progress(len(chosen))
+    try:
+        written = classset.write(order, folder, bar.update if bar else None)
+    except (ParameterError, variants.VariantError) as e:
+        return _fail(str(e))
+    except OSError as e:
+        return _fail(output.cannot_write(folder, e.strerror or str(e)))
+    except KeyboardInterrupt:
+        print(f"xlbuild: interrupted: {shown(folder)} is as it was", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    finally:
+        if bar:
+            bar.close()
+    kind = "exercise" if args.exercise else "finished"
+    print(f"{written.folder}: {len(written.variants)} {kind} workbooks, {classset.MANIFEST} and "
+          f"{classset.KEY} ({order.roster.kind} roster, seed {seed}) in {time.perf_counter() - start:.1f} s")
+    return 0
+
+
+def _seed(text: str) -> int:
+    if not re.fullmatch(r"[0-9]{1,19}", text.strip()) or int(text) > SEED_MAX:
+        raise ParameterError(f"--seed must be a whole number from 0 to {SEED_MAX}; got {shown(text)}")
+    return int(text)
+
+
+def _progress(total: int):
+    """A tqdm bar on a terminal, None when stderr is not one (a log, a pipe, a test)."""
+    if not sys.stderr.isatty():
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit="workbook", file=sys.stderr, leave=False)

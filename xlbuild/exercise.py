@@ -93,12 +93,13 @@ def empty_cells(tasks: tuple[Task, ...]) -> dict[str, frozenset[str]]:
 MACRO = TEMPLATES / "vba" / "ExerciseAnimation.bas"
 
 
-def package(sheets: list, macros: bool = False) -> bytes:
+def package(sheets: list, macros: bool = False, identity=None) -> bytes:
     """The exercise's .xlsx bytes (.xlsm with `macros`: its Animate moves the t scroll bar,
-    so the students' own formulas animate; nothing is overwritten, so nothing is reset)."""
+    so the students' own formulas animate; nothing is overwritten, so nothing is reset);
+    `identity` (a workbook.Identity) marks a class set's file with its student."""
     from . import workbook
 
-    return workbook.package(sheets, macros, macro(sheets) if macros else None)
+    return workbook.package(sheets, macros, macro(sheets) if macros else None, identity)
 
 
 def macro(sheets: list) -> str:

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 MAX_BYTES = 10_000_000  # a roster of 300 students is ~30 kB; refuse anything absurd
+MAX_ID = 100  # characters: an id goes into file names and document properties whole
 
 
 class RosterError(ValueError):
@@ -85,7 +86,7 @@ def parse(text: str, source: str = "roster") -> Roster:
         raise RosterError(f"{source} row 1: no id column: a roster needs 'id' (or Moodle's "
                           f"'ID number', Canvas's 'ID'); the header is {_cut(','.join(header))!r}")
     col = {h: i for i, h in reversed(list(enumerate(folded)))}  # the first of a repeated name
-    students, seen = [], {}
+    students, seen, ids = [], {}, set()
     for n, row in enumerate(rows[1:], start=2):
         values = [v.strip() for v in row] + [""] * (len(header) - len(row))
         if not any(values):
@@ -96,9 +97,16 @@ def parse(text: str, source: str = "roster") -> Roster:
         student = _student(kind, get, n, dict(zip(header, values)))
         if not student.id:
             raise RosterError(f"{source} row {n}: empty id ({_id_column(kind)})")
-        if student.id in seen:
-            raise RosterError(f"{source} row {n}: id {_cut(student.id)!r} is on row {seen[student.id]} too")
-        seen[student.id] = n
+        if len(student.id) > MAX_ID:
+            raise RosterError(f"{source} row {n}: id {_cut(student.id)!r} is longer than {MAX_ID} characters")
+        if not student.id.isprintable():
+            raise RosterError(f"{source} row {n}: id {_cut(student.id)!r} holds a control character")
+        folded = student.id.casefold()
+        if folded in seen:
+            raise RosterError(f"{source} row {n}: id {_cut(student.id)!r} is on row {seen[folded]} too"
+                              + ("" if student.id in ids else " (ids differ only in case: on Windows "
+                                 "and macOS their files would be one)"))
+        seen[folded], ids = n, ids | {student.id}
         students.append(student)
     if not students:
         raise RosterError(f"{source}: no student in the roster (only its header)")

@@ -30,6 +30,7 @@ class Config:
 
     regime: str
     ranges: dict[str, tuple[float, float, float]]  # name -> (min, max, step)
+    key_times: tuple[float, ...] = (0.2, 0.4, 1.0, 2.0)  # s: where key.csv gives u and v
 
 
 def load_config(path: str | Path | None = None) -> Config:
@@ -57,7 +58,11 @@ def load_config(path: str | Path | None = None) -> Config:
     if not c_step > 0:
         raise VariantError(f"{path}: [c] step must be > 0")
     ranges["c"] = (0.0, math.inf, c_step)
-    return Config(raw["regime"], ranges)
+    times = raw.get("key_times", Config.key_times)
+    if not (isinstance(times, list | tuple) and 1 <= len(times) <= 10
+            and all(isinstance(t, int | float) and 0 <= t <= 1e6 for t in times)):
+        raise VariantError(f"{path}: key_times must be a list of 1 to 10 times in seconds, 0 or more")
+    return Config(raw["regime"], ranges, tuple(float(t) for t in times))
 
 
 def _grid(rng: random.Random, lo: float, hi: float, step: float) -> float:
@@ -108,7 +113,8 @@ def with_overrides(p: Params, overrides: dict[str, str], where: str) -> Params:
 
 def problems(p: Params, config: Config) -> list[str]:
     """Why a variant cannot be handed out (empty when it can): its regime, a scroll bar that
-    could not hold a value, a Δt that cannot show the motion, an input outside the CLI's range."""
+    could not hold a value, a Δt that cannot show the motion, a spring that cannot be drawn at
+    some time of the table, an input outside the CLI's range."""
     out = []
     for name in INPUTS:
         try:
@@ -126,8 +132,20 @@ def problems(p: Params, config: Config) -> list[str]:
         out.append(f"regime {model.regime(p.m, p.c, p.k)}, not {config.regime}")
     held = sliders.plan("mass_spring", {**vars(p), "time": 0})
     out += [f"{s.key} = {shown(getattr(p, s.key))} has no scroll-bar position" for s in held if not s.holds]
-    t_end = (MASS_SPRING.tables["table"].rows - 1) * p.dt
-    warning = model.sampling_warning(p.m, p.c, p.k, p.dt, t_end)
+    t = model.times(p.dt, MASS_SPRING.tables["table"].rows)
+    warning = model.sampling_warning(p.m, p.c, p.k, p.dt, float(t[-1]))
     if warning:
         out.append(warning)
-    return out
+    return out + _spring_problems(model.motion(p.m, p.c, p.k, p.u0, p.v0, t)[0])
+
+
+def _spring_problems(u) -> list[str]:
+    """The spring of figure 9 is drawn while its coiled length Ls is positive (the mass has not
+    passed the fixed end) and its pitch Sy at most the wire's S (not pulled straight)."""
+    geo = MASS_SPRING.constants["spring"]
+    top, bottom = (model.spring(float(x), geo["L0"], geo["S"], geo["N"]) for x in (u.max(), u.min()))
+    if top.Ls <= 0:
+        return [f"u reaches {top.u:.3g} m: the mass would pass the spring's fixed end"]
+    if bottom.Sy > bottom.S:
+        return [f"u reaches {bottom.u:.3g} m: the spring would be pulled straight"]
+    return []

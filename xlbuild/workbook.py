@@ -8,7 +8,7 @@ from __future__ import annotations
 import datetime as _dt
 import io
 import os
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import xlsxwriter
@@ -38,6 +38,7 @@ STYLES: dict[str, dict] = {
     "geometry": {"num_format": "0.00"},
     "index": {"num_format": "0", "align": "center"},
     "label_left": {"bold": True},
+    "identity": {"bold": True, "font_size": 12, "font_color": "#1F4E79"},  # "Prepared for …"
     "warning": {"bold": True, "font_color": "#C00000"},
     # the array blocks of TimeState: T filled blue (figure 17), the projections
     "rotation": {"num_format": "0.000", "bg_color": "#9DC3E6", "border": 1},
@@ -53,6 +54,22 @@ STYLES: dict[str, dict] = {
 }
 CHECK_COLOURS = {1: "#1E7B34", 0: "#C00000"}  # ✓ green, ✗ red (the symbols differ too)
 NA_STYLE = {"font_color": "#BFBFBF"}  # #N/A chart gaps, shown discreetly
+
+
+@dataclass(frozen=True)
+class Identity:
+    """Whom a class set's workbook is for (issue 13): written to the document's custom
+    properties, so that a returned file is matched to its student even when renamed."""
+
+    id: str
+    name: str
+    seed: int
+
+    def properties(self) -> dict[str, str | int]:
+        """The custom properties, by the names `xlbuild check` reads (issue 14)."""
+        return {"xlbuild.student_id": self.id, "xlbuild.student_name": self.name,
+                "xlbuild.seed": self.seed}
+
 
 LAYOUTS = {sheet.name: sheet for sheet in SHEETS.values()}  # print area, column widths by sheet
 DEFAULT_WIDTH = 8.43  # Excel's default column width, in characters
@@ -110,13 +127,15 @@ BUTTON = sliders.BUTTON
 VBA_SOURCE = TEMPLATES / "vba" / "Animation.bas"
 
 
-def package(sheets: list[Sheet], macros: bool = False, module: str | None = None) -> bytes:
+def package(sheets: list[Sheet], macros: bool = False, module: str | None = None,
+            identity: Identity | None = None) -> bytes:
     """The .xlsx bytes of `sheets` (.xlsm with `macros`): XlsxWriter's package plus the form
     controls it cannot write as Excel 2010+ stores them; in the .xlsm the Animation button, and
     every scroll bar runs the macro that resets the animation. `module` replaces the Animation
-    module's source (the exercise's, which overwrites nothing: no reset, no macro on the bars)."""
+    module's source (the exercise's, which overwrites nothing: no reset, no macro on the bars);
+    `identity` marks a class set's file with its student."""
     buf = io.BytesIO()
-    write(sheets, buf, macros, module)
+    write(sheets, buf, macros, module, identity)
     found: list[controls.Control] = [bar for sheet in sheets for bar in sheet.scroll_bars]
     if macros:
         if module is None:
@@ -170,10 +189,11 @@ def _vba_places(tab, names) -> dict:
     return out
 
 
-def write(sheets: list[Sheet], target, macros: bool = False, module: str | None = None) -> None:
+def write(sheets: list[Sheet], target, macros: bool = False, module: str | None = None,
+          identity: Identity | None = None) -> None:
     """Write `sheets` with XlsxWriter to a path or a binary file object (no form controls:
     package() adds them); with `macros`, the VBA project too (`module`: the Animation module's
-    source, by default animation_macro's)."""
+    source, by default animation_macro's); `identity` in the custom document properties."""
     wb = xlsxwriter.Workbook(target, {"in_memory": True})
     if macros:
         modules = {"Animation": animation_macro(sheets) if module is None else module}
@@ -183,6 +203,8 @@ def write(sheets: list[Sheet], target, macros: bool = False, module: str | None 
                            is_stream=True)
         wb.set_vba_name("ThisWorkbook")
     wb.set_properties({"title": "Mass-spring system", "created": DOCUMENT_DATE})
+    for key, value in (identity.properties() if identity else {}).items():
+        wb.set_custom_property(key, value)
     formats = {key: wb.add_format(spec) for key, spec in STYLES.items()}
     for i, sheet in enumerate(sheets):
         ws = wb.add_worksheet(sheet.name, worksheet_class=_Worksheet)
