@@ -74,17 +74,20 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", action=_Once, metavar="PATH", default=None,
                    help="where to write the workbook: .xlsx (no macros), or .xlsm for the "
                    "Animation button and its macro (default mass_spring.xlsx)")
-    p.add_argument("--macros", action=_Once, nargs=0, const=True, default=False,
-                   help="write the .xlsm variant with the Animation button "
-                   "(default output mass_spring.xlsm)")
-    p.add_argument("--exercise", action=_Once, nargs=0, const=True, default=False,
-                   help="write the exercise: the chosen tasks' cells empty for the students to fill "
-                   "in, and a Tasks sheet of self-checks (default output mass_spring_exercise.xlsx)")
+    _flag(p, "--macros", "write the .xlsm variant with the Animation button "
+         "(default output mass_spring.xlsm)")
+    _flag(p, "--exercise", "write the exercise: the chosen tasks' cells empty for the students to fill "
+         "in, and a Tasks sheet of self-checks (default output mass_spring_exercise.xlsx)")
     p.add_argument("--tasks", action=_Once, metavar="LIST", default=None,
                    help="with --exercise, the tasks left to the students, separated by commas "
                    "(default: all): " + ", ".join(_task_names()))
     p.add_argument("--version", action="version", version=f"xlbuild {__version__}")
     return p
+
+
+def _flag(p: argparse.ArgumentParser, name: str, help: str) -> None:
+    """An on/off option, refused when given twice."""
+    p.add_argument(name, action=_Once, nargs=0, const=True, default=False, help=help)
 
 
 def _task_names() -> list[str]:
@@ -208,14 +211,12 @@ def class_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", action=_Once, metavar="DIR", default=None, required=True,
                    help="the folder of the class set: created if missing; an earlier class set "
                    "there is replaced, a folder holding anything else is refused")
-    p.add_argument("--exercise", action=_Once, nargs=0, const=True, default=False,
-                   help="hand out the exercise (the students fill in the formulas) instead of "
-                   "the finished workbook")
+    _flag(p, "--exercise", "hand out the exercise (the students fill in the formulas) instead of "
+         "the finished workbook")
     p.add_argument("--tasks", action=_Once, metavar="LIST", default=None,
                    help="with --exercise, the tasks left to the students (default: all): "
                    + ", ".join(_task_names()))
-    p.add_argument("--macros", action=_Once, nargs=0, const=True, default=False,
-                   help="write .xlsm files with the Animation button")
+    _flag(p, "--macros", "write .xlsm files with the Animation button")
     p.add_argument("--seed", action=_Once, metavar="N", default="0",
                    help="the number the parameters are drawn from (default 0): another seed, "
                    "other parameters for every student")
