@@ -8,7 +8,7 @@ Prints, as medians of several runs:
   - 20 different workbooks built and packaged one after another in one process (Params(m=1 +
     0.1 i)), per workbook, as a worker of `xlbuild class` builds them past its first one;
   - the CLI's wall time, `python -m xlbuild` in a fresh process (target <= 0.4 s);
-  - the CLI's peak resident memory (target <= 80 MB).
+  - the CLI's peak resident memory (target <= 80 MB), seen by a fresh small Python that runs it.
 Where the time goes (default workbook, 2 cores, a quiet run; a process past its first two or
 three workbooks, ~150-165 ms each): imports ~160 ms once (NumPy ~50, XlsxWriter ~30); building
 the cells ~15 ms; XlsxWriter taking the cells ~20 ms (was ~90: its per-formula regex checks,
@@ -24,7 +24,6 @@ from __future__ import annotations
 import argparse
 import io
 import os
-import resource
 import statistics
 import subprocess
 import sys
@@ -80,6 +79,20 @@ def cli_run(folder):
     return wall, r
 
 
+def cli_peak_rss(runs):
+    """The CLI's peak resident memory in MB, seen by a fresh small Python that runs it: this
+    process's own RUSAGE_CHILDREN would count the benchmark's memory, which a forked child
+    shares until it execs."""
+    probe = ("import resource, subprocess, sys, tempfile, os\n"
+             "with tempfile.TemporaryDirectory() as d:\n"
+             "    subprocess.run([sys.executable, '-m', 'xlbuild', '-o', os.path.join(d, 'b.xlsx')],"
+             " check=True, capture_output=True)\n"
+             "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)")
+    peaks = [int(subprocess.run([sys.executable, "-c", probe], check=True, capture_output=True,
+                                text=True).stdout) for _ in range(runs)]
+    return max(peaks) / 1024  # kB -> MB (Linux)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", type=int, default=7)
@@ -93,7 +106,7 @@ def main():
         walls = []
         for _ in range(runs):
             walls.append(cli_run(d)[0])
-    rss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024  # KB -> MB (Linux)
+    rss = cli_peak_rss(runs)
     print(f"build (in process)  {build * 1000:7.1f} ms   median of {runs}")
     print(f"floor (bare loop)   {floor * 1000:7.1f} ms")
     print(f"ratio               {build / floor:7.2f}      target <= 1.5")
