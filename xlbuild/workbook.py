@@ -115,10 +115,12 @@ class _Worksheet(xlsxwriter.worksheet.Worksheet):
         self.fh.write(f"<c{attr}><v>{text}</v></c>")
 
 
-def build(params: Params | None = None, axes: charts.Axes | None = None) -> list[Sheet]:
-    """The sheets of the workbook for `params` (the paper's figure 2 by default)."""
+def build(params: Params | None = None, axes: charts.Axes | None = None,
+          time_row: int | None = None) -> list[Sheet]:
+    """The sheets of the workbook for `params` (the paper's figure 2 by default), the t scroll
+    bar at `time_row` of the table (by default the last)."""
     params = params or Params()
-    ms = mass_spring.build(params)
+    ms = mass_spring.build(params, time_row=time_row)
     ms.axes = axes or charts.Axes()
     return [ms, time_state.build(params, ms)]
 

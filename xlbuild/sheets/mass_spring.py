@@ -117,8 +117,9 @@ def current_row(time: float, dt: float, rows: int) -> int:
 SLIDER_NOTE = TEXT["mass_spring"]["note"]
 
 
-def build(p: Params, empty: frozenset[str] = frozenset()) -> MassSpringSheet:
-    """All cells of MassSpring for parameters `p`, block by block as a student reads them.
+def build(p: Params, empty: frozenset[str] = frozenset(), time_row: int | None = None) -> MassSpringSheet:
+    """All cells of MassSpring for parameters `p`, block by block as a student reads them, with
+    the t scroll bar at row `time_row` of the table (by default its last: the whole curve).
 
     `empty` names what the exercise leaves for the student: cells ('omega'), table columns
     ('table.u') and vertex columns ('vertices.x'). Those cells are written empty, marked to do,
@@ -130,7 +131,7 @@ def build(p: Params, empty: frozenset[str] = frozenset()) -> MassSpringSheet:
         raise ValueError("u(t) and v(t) divide by ω: they are left empty with ω and α")
     sh = Sheet(L.name)
     tab = L.tables["table"]
-    bars, p = _inputs(sh, p)
+    bars, p = _inputs(sh, p, tab.rows - 1 if time_row is None else time_row)
     _derived(sh, p, empty)
     t = model.times(p.dt, tab.rows)
     u, v = model.motion(p.m, p.c, p.k, p.u0, p.v0, t)
@@ -153,13 +154,13 @@ EMPTIABLE = frozenset({"omega", "alpha", "Ls", "Sy", "theta", "Sx", "vertices.x"
                       {f"table.{n}" for n in ("t", "u", "v", "anim_u", "anim_state_u", "anim_state_v")})
 
 
-def _inputs(sh: Sheet, p: Params) -> tuple[dict[str, sliders.Slider], Params]:
+def _inputs(sh: Sheet, p: Params, time_row: int) -> tuple[dict[str, sliders.Slider], Params]:
     """The note, the scroll bars with their helper block, the labels, and the parameter cells
     (scroll-bar formulas such as C4 = L41/10; Δt a plain value). Returns the bars and the
     parameters as the sheet holds them (a bar's value, to its last bit)."""
-    c, tab = L.cells, L.tables["table"]
+    c = L.cells
     sh.put(c["note"], SLIDER_NOTE, style="text")
-    bars = sliders.put(sh, "mass_spring", {**vars(p), "time": tab.rows - 1})
+    bars = sliders.put(sh, "mass_spring", {**vars(p), "time": time_row})
     p = replace(p, **{k: b.value() for k, b in bars.items() if not b.rows})
     for cell, text in L.labels.items():
         sh.put(cell, text, style=L.label_style(cell))

@@ -162,11 +162,13 @@ def _cells_text(task: Task) -> str:
     by_sheet: dict[str, list[str]] = {}
     for name in task.cells:
         sheet, _, rest = name.partition(".")
-        by_sheet.setdefault(sheet, []).append(_span(SHEETS[sheet], rest))
+        by_sheet.setdefault(sheet, []).append(span(SHEETS[sheet], rest))
     return "; ".join(f"{SHEETS[s].name}!{', '.join(spans)}" for s, spans in by_sheet.items())
 
 
-def _span(lay, rest: str) -> str:
+def span(lay, rest: str) -> str:
+    """The cells a task's layout name ('table.u', 'rotation', 'Ls') covers, as the Tasks sheet
+    writes them ('C13:C513'; the rotation's four blocks separated by ', ')."""
     kind, _, col = rest.partition(".")
     if kind in lay.tables and col:
         return lay.tables[kind].span(col)

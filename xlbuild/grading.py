@@ -1,0 +1,424 @@
+"""Grading returned workbooks (issue 14): each task of the exercise judged by xlbuild's own
+computation, never by the file's check cells or cached values.
+
+This module holds the typed results the checker passes on (to the terminal table, the
+feedback texts and the gradebook files of xlbuild/gradebook.py).
+"""
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from . import model, office, sliders
+from .address import cell, col_index, rc
+from .exercise import BY_NAME, TASKS, Task
+from .layout import SHEETS
+from .params import ParameterError, Params, check
+from .sheets import tasks as tasks_sheet
+
+
+@dataclass(frozen=True)
+class TaskResult:
+    """One task of one file: passed or not, and if not, the first wrong cell ('MassSpring!C14')
+    and the likely mistake in plain words."""
+
+    task: str  # an exercise task name: OMEGA_ALPHA, TIME, U, V, SPRING, ANIMATION, ROTATION, PROJECTION
+    passed: bool
+    cell: str | None = None
+    why: str = ""
+
+
+@dataclass(frozen=True)
+class Student:
+    """Whom a returned file belongs to: from its document properties, else from its file name
+    through the manifest; `columns` are the manifest row (every roster column), if any."""
+
+    id: str
+    name: str = ""
+    email: str = ""
+    columns: dict[str, str] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Graded:
+    """A file that was checked: its student (None when it cannot be told), each task's result,
+    and what is wrong with its identity (another student's file, the same identity twice)."""
+
+    file: Path
+    student: Student | None
+    tasks: tuple[TaskResult, ...]
+    flags: tuple[str, ...] = ()
+
+    @property
+    def score(self) -> int:
+        return sum(t.passed for t in self.tasks)
+
+    @property
+    def max_score(self) -> int:
+        return len(self.tasks)
+
+
+@dataclass(frozen=True)
+class Unchecked:
+    """A file that could not be checked, and why, in one line (not a spreadsheet, damaged,
+    password-protected, too large, layout not recognised, timed out)."""
+
+    file: Path
+    reason: str
+
+
+# -- judging one file -------------------------------------------------------------------------
+
+MS, TS = SHEETS["mass_spring"], SHEETS["time_state"]
+RTOL, ATOL = 1e-7, 1e-12  # of a block's largest |value|: a right formula differs by ~1e-15
+INPUTS = ("m", "c", "k", "u0", "v0", "dt")
+ANGLES = ("theta_v", "theta_u", "theta_t")
+# a cell reference in a formula as LibreOffice gives it ('$MassSpring.$C$4', 'C13'), not a
+# function name such as LOG10( or ATAN2(
+REF = re.compile(r"(?<![\w.$'])(?P<sheet>(?:\$?'[^']+'|\$?[A-Za-z_]\w*)[.!])?(?P<colabs>\$?)"
+                 r"(?P<col>[A-Z]{1,3})(?P<rowabs>\$?)(?P<row>\d+)(?![\w(])")
+
+
+def area() -> dict[str, str]:
+    """What LibreOffice reads of each sheet: from A1 past every cell the layout names."""
+    out = {}
+    for lay in (MS, TS):
+        cells = [rc(a) for a in lay.cells.values()]
+        tab = lay.tables["table"]
+        last_row = max([tab.last_row - 1] + [r for r, _ in cells]) + 2
+        last_col = max([col_index(c) for t in lay.tables.values() for c in t.columns.values()]
+                       + [c for _, c in cells]) + 4  # the 3×3 blocks reach two columns right
+        out[lay.name] = f"{cell(0, 0)}:{cell(last_row, last_col)}"
+    return out
+
+
+def places(task: Task) -> list[tuple[str, str]]:
+    """(sheet name, span) of each block of a task's cells, as the Tasks sheet lists them."""
+    out = []
+    for name in task.cells:
+        key, _, rest = name.partition(".")
+        lay = SHEETS[key]
+        for span in tasks_sheet.span(lay, rest).split(", "):
+            out.append((lay.name, span))
+    return out
+
+
+def _cells(span: str) -> list[tuple[int, int]]:
+    first, _, last = span.partition(":")
+    (r0, c0), (r1, c1) = rc(first), rc(last or first)
+    return [(r, c) for r in range(r0, r1 + 1) for c in range(c0, c1 + 1)]
+
+
+def _at(rows: list[list], r: int, c: int):
+    return rows[r][c] if r < len(rows) and c < len(rows[r]) else None
+
+
+def _number(x) -> float | None:
+    return float(x) if isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x) else None
+
+
+@dataclass(frozen=True)
+class Inputs:
+    """The parameters a file holds (as LibreOffice computes its input cells) and the row of
+    its t scroll bar."""
+
+    params: Params
+    time_row: int
+
+
+def file_inputs(values: dict[str, list[list]]) -> Inputs | str:
+    """The inputs of the file as it is, or why they cannot be used (one line)."""
+    ms, ts = values.get(MS.name, []), values.get(TS.name, [])
+    got = {}
+    for lay, rows, names in ((MS, ms, INPUTS), (TS, ts, (*ANGLES, "scale"))):
+        for name in names:
+            x = _number(_at(rows, *rc(lay.cells[name])))
+            if x is None:
+                return f"layout not recognised: {lay.name}!{lay.cells[name]} ({name}) is not a number"
+            got[name] = x
+    got["time_scale"] = got.pop("scale")
+    try:
+        params = Params(**{n: check(n, v) for n, v in got.items()})
+    except ParameterError as e:
+        return f"inputs outside xlbuild's ranges: {e}"
+    helper = MS.tables["helpers"].cell("position", list(sliders.SPEC["mass_spring"]).index("time"))
+    row = _number(_at(ms, *rc(helper)))
+    rows = MS.tables["table"].rows
+    return Inputs(params, rows - 1 if row is None else min(max(int(round(row)), 0), rows - 1))
+
+
+def second_inputs(first: Inputs) -> tuple[Inputs, dict[str, float]]:
+    """The checker's own inputs, in the file's regime (the same damping ratio): other m, k,
+    u₀, v₀, angles and current time; and the cells to write them into."""
+    p = first.params
+    m, k = p.m * 1.25, p.k * 0.8
+    c = p.c * math.sqrt(m * k / (p.m * p.k))  # ζ = c/(2√(mk)) kept, so the regime is
+    q = replace(p, m=m, c=c, k=k, u0=0.5 - 0.6 * p.u0, v0=0.3 - 0.7 * p.v0,
+                theta_v=p.theta_v + 23, theta_u=p.theta_u - 17, theta_t=p.theta_t + 11)
+    tab = MS.tables["table"]
+    row = (2 * tab.rows) // 3
+    # a quarter step past the row's t: the same rows shown, and ROUND(t/Δt) the same row, as
+    # the scroll bar gives, whatever the last bits of the student's t column
+    t = float(model.times(q.dt, tab.rows)[row]) + q.dt / 4
+    cells = {f"{MS.name}!{MS.cells[n]}": getattr(q, n) for n in INPUTS[:5]}
+    cells[f"{MS.name}!{MS.cells['time']}"] = t
+    cells.update({f"{TS.name}!{TS.cells[n]}": getattr(q, n) for n in ANGLES})
+    return Inputs(q, row), cells
+
+
+@dataclass(frozen=True)
+class Expected:
+    """The finished workbook's cells for some inputs, xlbuild's own values: per sheet, each
+    cell's value and whether the finished workbook holds a formula there (the array blocks'
+    cells included)."""
+
+    values: dict[str, dict[tuple[int, int], object]]
+    formulas: dict[str, set[tuple[int, int]]]
+
+
+def expected(inputs: Inputs) -> Expected:
+    from . import workbook
+
+    values, formulas = {}, {}
+    for sheet in workbook.build(inputs.params, time_row=inputs.time_row):
+        grid = {(c.row, c.col): (c.value if c.is_formula else c.content) for c in sheet.cells}
+        made = {(c.row, c.col) for c in sheet.cells if c.is_formula}
+        for block in sheet.arrays:
+            r0, c0 = rc(block.first)
+            for (i, j), v in np.ndenumerate(block.values):
+                grid[r0 + i, c0 + j] = v.item() if hasattr(v, "item") else v
+                made.add((r0 + i, c0 + j))
+        values[sheet.name], formulas[sheet.name] = grid, made
+    return Expected(values, formulas)
+
+
+# the tasks whose cells read another task's (for its own cells, every task reads the inputs)
+READS = {"U": ("OMEGA_ALPHA", "TIME"), "V": ("OMEGA_ALPHA", "TIME"), "SPRING": ("TIME", "U"),
+         "ANIMATION": ("TIME", "U", "V"), "PROJECTION": ("TIME", "U", "V", "ROTATION")}
+ONLY_OWN = ("right for the file's own inputs only: it does not follow the parameters (a typed "
+            "number, or a parameter left out)")
+
+
+def formula_problem(task: Task, formulas: dict[str, list[list[str]]], want: Expected) -> TaskResult | None:
+    """A task cell that should hold a formula and is empty or typed, or a reference that moves
+    on fill-down: read from the formulas themselves."""
+    blocks = places(task)
+    for sheet, span in blocks:
+        for r, c in _cells(span):
+            f = _at(formulas.get(sheet, []), r, c) or ""
+            if (r, c) in want.formulas[sheet] and not f.startswith(("=", "{=")):
+                return TaskResult(task.name, False, f"{sheet}!{cell(r, c)}",
+                                  "is empty" if f == "" else "holds a typed value, not a formula")
+    drift = _drift(formulas, blocks)
+    return TaskResult(task.name, False, *drift) if drift else None
+
+
+def judge(task: Task, got: dict[str, list[list]], want: Expected) -> TaskResult:
+    """A task's values against xlbuild's own for the same inputs."""
+    for sheet, span in places(task):
+        spots = _cells(span)
+        wrong = _first_wrong(got.get(sheet, []), [want.values[sheet].get(p) for p in spots], spots)
+        if wrong is not None:
+            r, c, why = wrong
+            return TaskResult(task.name, False, f"{sheet}!{cell(r, c)}", why)
+    return TaskResult(task.name, True)
+
+
+def judge_inputs(book, want: Expected, values, writes: dict,
+                 failed: frozenset[str] = frozenset()) -> tuple[dict[str, TaskResult], bool]:
+    """Every task for one set of inputs (`writes`, already in `values`). A task whose cells read
+    a failed task's is judged on a recalculation with that task's cells overwritten by xlbuild's
+    values, so each mistake costs its own task only (`failed`: tasks already failed by their
+    formulas, whose values are not trusted either). Also whether the book was so written to."""
+    judged: dict[str, TaskResult] = {}
+    forced: set[str] = set()
+    while len(judged) < len(TASKS):
+        for task in TASKS:
+            ups = READS.get(task.name, ())
+            ready = all(u in judged and (judged[u].passed or u in forced) for u in ups)
+            if task.name not in judged and ready:
+                judged[task.name] = TaskResult(task.name, False) if task.name in failed else \
+                    judge(task, values, want)
+        more = {u for t in TASKS if t.name not in judged for u in READS.get(t.name, ())
+                if u in judged and not judged[u].passed and u not in forced}
+        if not more:
+            break
+        forced |= more
+        blocks = {f"{sheet}!{span}": _block(want, sheet, span)
+                  for name in sorted(forced) for sheet, span in places(BY_NAME[name])}
+        values = book.recalculate({**writes, **blocks})
+    return judged, bool(forced)
+
+
+def _block(want: Expected, sheet: str, span: str) -> list[list[float]]:
+    first, _, last = span.partition(":")
+    (r0, c0), (r1, c1) = rc(first), rc(last or first)
+    grid = want.values[sheet]
+    return [[float(grid.get((r, c)) or 0.0) for c in range(c0, c1 + 1)] for r in range(r0, r1 + 1)]
+
+
+def _first_wrong(rows, want: list, places: list[tuple[int, int]]) -> tuple[int, int, str] | None:
+    numbers = [abs(w) for w in want if _number(w) is not None]
+    tol = RTOL * max(numbers, default=0.0) + ATOL
+    for (r, c), w in zip(places, want):
+        g = _at(rows, r, c)
+        if isinstance(g, office.CellError) and g != w:
+            return r, c, f"shows {g}" + (" (an error)" if g != "#N/A" else "")
+        wn, gn = _number(w), _number(g)
+        if wn is None:
+            if g != w and not (w in ("", None) and g in ("", None)):
+                return r, c, "shows a value where the formula should give " + (
+                    "#N/A (the curve's gap)" if w == "#N/A" else "a text")
+            continue
+        if gn is None:
+            return r, c, "is not a number"
+        if abs(gn - wn) > tol:
+            return r, c, "its value is not what the task's formula gives"
+    return None
+
+
+DRIFT_ROWS = 6  # a reference that moves on fill-down moves from the fill's first row on
+
+
+def _drift(formulas, blocks) -> tuple[str, str] | None:
+    """The first row filled down from the row above (the same formula in R1C1 form) whose
+    formula reads a parameter cell one row on: a relative reference where an absolute one (with
+    $) was meant. As (cell, words). Looks at the first rows of each column of a block."""
+    parameters = {(lay.name, rc(a)) for lay in (MS, TS) for a in lay.cells.values()}
+    for sheet, span in blocks:
+        spots = _cells(span)
+        for (r0, c0), (r1, c1) in zip(spots, spots[1:]):
+            if c0 != c1 or r1 - rc(span.partition(":")[0])[0] > DRIFT_ROWS:
+                continue
+            a, b = (_at(formulas.get(sheet, []), r, c0) or "" for r in (r0, r1))
+            if not a.startswith("=") or _r1c1(a, r0, c0) != _r1c1(b, r1, c1):
+                continue
+            for x, y in zip(REF.finditer(a), REF.finditer(b)):
+                above, here = rc(x["col"] + x["row"]), rc(y["col"] + y["row"])
+                own = not x["sheet"] or x["sheet"].strip("$'.!") == sheet
+                if own and (sheet, above) in parameters and here != above:
+                    return (f"{sheet}!{cell(r1, c1)}",
+                            f"reads {cell(*here)} where the row above reads {cell(*above)}: the "
+                            f"reference moves on fill-down; write {x['col']}${x['row']} (with $)")
+    return None
+
+
+def _r1c1(formula: str, r: int, c: int) -> str:
+    """`formula` with each reference as its offset from the formula's cell (R1C1 style): rows
+    filled down from one formula give one text."""
+    def one(m) -> str:
+        row, col = int(m["row"]) - 1, col_index(m["col"])
+        rows = f"R{row}" if m["rowabs"] else f"R[{row - r}]"
+        cols = f"C{col}" if m["colabs"] else f"C[{col - c}]"
+        return f"{m['sheet'] or ''}{rows}{cols}"
+    return REF.sub(one, formula)
+
+
+# -- a batch of returned files ----------------------------------------------------------------
+
+def grade_book(book, tasks: tuple[Task, ...]) -> tuple[TaskResult, ...] | str:
+    """Each task of a file open in LibreOffice, or why the file cannot be graded: its formulas,
+    then its values for the file's own inputs and for the checker's."""
+    first = file_inputs(book.values)
+    if isinstance(first, str):
+        return first
+    second, cells = second_inputs(first)
+    want = expected(first)
+    results = {t.name: formula_problem(t, book.formulas, want) for t in TASKS}
+    failed = frozenset(name for name, r in results.items() if r is not None)
+    own, dirty = judge_inputs(book, want, book.values, {}, failed)
+    if dirty:
+        book.reopen()
+    other, _ = judge_inputs(book, expected(second), book.recalculate(cells), cells, failed)
+    for name in results:
+        if results[name] is None:
+            results[name] = own[name] if not own[name].passed else (
+                replace(other[name], why=ONLY_OWN) if not other[name].passed else own[name])
+    return tuple(results[t.name] for t in tasks)
+
+
+Identified = dict[Path, tuple["Student | None", tuple[str, ...]]]
+
+
+def identify(packages, manifest: list[dict[str, str]] | None) -> Identified:
+    """Each file's student, from its document properties, else from its file name through the
+    manifest; flags for a file whose name is another student's, and for one identity twice."""
+    by_id = {row["id"]: row for row in manifest or []}
+    by_file = {row["file"].casefold(): row for row in manifest or []}
+    out: dict[Path, tuple[Student | None, list[str]]] = {}
+    for pkg in packages:
+        flags = []
+        sid = pkg.properties.get("xlbuild.student_id", "").strip()
+        named = by_file.get(pkg.path.name.casefold())
+        if sid and named and named["id"] != sid:
+            flags.append(f"its name is {_shown(named['id'])}'s file, but it was prepared for {_shown(sid)}")
+        if not sid and named:
+            sid = named["id"]
+        if sid and manifest is not None and sid not in by_id:
+            flags.append(f"prepared for {_shown(sid)}, who is not in the manifest")
+        row = by_id.get(sid, {})
+        name = row.get("name") or pkg.properties.get("xlbuild.student_name", "")
+        student = Student(sid, name, row.get("email", ""), dict(row)) if sid else None
+        out[pkg.path] = (student, flags)
+    seen: dict[str, list[Path]] = {}
+    for path, (student, _) in out.items():
+        if student:
+            seen.setdefault(student.id, []).append(path)
+    for paths in seen.values():
+        for path in paths if len(paths) > 1 else ():
+            others = ", ".join(p.name for p in paths if p != path)
+            out[path][1].append(f"the same student as {_shown(others)}")
+    return {path: (student, tuple(flags)) for path, (student, flags) in out.items()}
+
+
+def assigned(student: Student | None, manifest) -> tuple[Task, ...]:
+    """The tasks a student's workbook asked for: the manifest's `tasks` (empty: the finished
+    workbook, every task as if it were one), else every task."""
+    names = (student.columns.get("tasks", "") if student else "").strip()
+    if not names or manifest is None:
+        return TASKS
+    chosen = [t for t in TASKS if t.name in {n.strip() for n in names.split(",")}]
+    return tuple(chosen) or TASKS
+
+
+def grade_files(paths, manifest: list[dict[str, str]] | None = None,
+                timeout: float = office.TIMEOUT_S, progress=None) -> tuple[list[Graded], list[Unchecked]]:
+    """Grade every spreadsheet of `paths` (files or folders) in one LibreOffice session."""
+    from . import untrusted
+
+    files, refused = untrusted.find(paths)
+    unchecked = [Unchecked(r.path, r.reason) for r in refused]
+    packages = []
+    for path in files:
+        verdict = untrusted.inspect(path)
+        if isinstance(verdict, untrusted.Refused):
+            unchecked.append(Unchecked(verdict.path, verdict.reason))
+        else:
+            packages.append(verdict)
+    who = identify(packages, manifest)
+    graded = []
+    with office.Calculator(timeout) as calc:
+        for pkg in packages:
+            student, flags = who[pkg.path]
+            try:
+                with calc.open(pkg.path, area()) as book:
+                    results = grade_book(book, assigned(student, manifest))
+            except office.Failed as e:
+                results = str(e)
+            if isinstance(results, str):
+                unchecked.append(Unchecked(pkg.path, results))
+            else:
+                graded.append(Graded(pkg.path, student, results, flags))
+            if progress:
+                progress()
+    return graded, sorted(unchecked, key=lambda u: str(u.file))
+
+
+def _shown(text: str, width: int = 40) -> str:
+    """A stranger's text in a message: printable, cut."""
+    text = "".join(c if c.isprintable() else "?" for c in text)
+    return text if len(text) <= width else text[:width - 1] + "…"

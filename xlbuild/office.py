@@ -1,0 +1,215 @@
+"""LibreOffice as the checker's calculator (issue 14): one headless soffice serves a whole
+batch of returned workbooks, through xlbuild/office_worker.py under the Python that has `uno`.
+
+The profile is private and fresh for each batch, with macros disabled and links never updated;
+each file is a private copy in a temporary folder (no lock file beside the student's file, no
+odd name on a command line). A file that takes longer than the timeout has the worker and its
+soffice killed (their process group) and the next file starts a fresh pair.
+"""
+from __future__ import annotations
+
+import json
+import os
+import selectors
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+WORKER = Path(__file__).with_name("office_worker.py")
+TIMEOUT_S = 60.0  # one file: load, two recalculations, reads (a good one takes ~1-2 s)
+START_S = 90.0  # soffice's first start with a fresh profile
+
+
+class OfficeError(RuntimeError):
+    """LibreOffice or a Python with `uno` is missing, or soffice does not start."""
+
+
+class CellError(str):
+    """An error value as LibreOffice computed it, in Excel's spelling ('#N/A', '#NUM!')."""
+
+
+class Failed(Exception):
+    """A file LibreOffice could not evaluate (damaged, not a spreadsheet, timed out): its
+    message is one line saying why."""
+
+
+@dataclass
+class Book:
+    """A file open in LibreOffice: its formulas as the file holds them ('' where none) and its
+    values recalculated (float, str, None, CellError), sheet -> rows from A1 of the read area;
+    recalculate() writes other inputs and gives the values again."""
+
+    calculator: Calculator
+    formulas: dict[str, list[list[str]]]
+    values: dict[str, list[list]]
+    deadline: float
+
+    def recalculate(self, inputs: dict[str, float | list[list[float]]]) -> dict[str, list[list]]:
+        """The values with `inputs` written into the file's cells ({'MassSpring!C4': 5.1}, or a
+        block of numbers for a range {'MassSpring!C13:C15': [[1], [2], [3]]}); what an earlier
+        call wrote stays."""
+        return _values(self.calculator._command({"set": inputs}, self.deadline)["values"])
+
+    def reopen(self) -> dict[str, list[list]]:
+        """The file loaded again as it is (nothing written), recalculated: its values."""
+        return _values(self.calculator._command({"reopen": True}, self.deadline)["values"])
+
+
+# Security settings of the private profile: macros never run (the very high level, and
+# execution disabled), links to other files or the web never updated, no recalculation on load
+# (calculateAll does it once the inputs are set).
+SETTINGS = [
+    ("/org.openoffice.Office.Common/Security/Scripting", "MacroSecurityLevel", "int", 3),
+    ("/org.openoffice.Office.Common/Security/Scripting", "DisableMacrosExecution", "boolean", "true"),
+    ("/org.openoffice.Office.Common/Security/Scripting", "BlockUntrustedRefererLinks", "boolean", "true"),
+    ("/org.openoffice.Office.Calc/Content/Update", "Link", "int", 1),
+    ("/org.openoffice.Office.Calc/Formula/Load", "OOXMLRecalcMode", "int", 1),
+    ("/org.openoffice.Office.Calc/Formula/Load", "ODFRecalcMode", "int", 1),
+    ("/org.openoffice.Office.Common/Misc", "UseLocking", "boolean", "false"),
+    ("/org.openoffice.Setup/L10N", "ooLocale", "string", "en-US"),
+    ("/org.openoffice.Setup/L10N", "ooSetupSystemLocale", "string", "en-US"),
+]
+
+
+def _registry() -> str:
+    items = "".join(f'<item oor:path="{path}"><prop oor:name="{name}" oor:op="fuse" oor:type="xs:{kind}">'
+                    f"<value>{value}</value></prop></item>\n" for path, name, kind, value in SETTINGS)
+    return ('<?xml version="1.0" encoding="UTF-8"?>\n<oor:items xmlns:oor="http://openoffice.org/2001/'
+            'registry" xmlns:xs="http://www.w3.org/2001/XMLSchema" xmlns:xsi="http://www.w3.org/2001/'
+            f'XMLSchema-instance">\n{items}</oor:items>\n')
+
+
+def uno_python() -> str:
+    """A Python that can import uno: this one, or the system's (Debian's python3-uno)."""
+    for candidate in (sys.executable, "/usr/bin/python3", shutil.which("python3")):
+        if candidate and os.path.exists(candidate):
+            try:
+                ok = subprocess.run([candidate, "-c", "import uno"], capture_output=True, timeout=30)
+            except (OSError, subprocess.TimeoutExpired):
+                continue
+            if ok.returncode == 0:
+                return candidate
+    raise OfficeError("no Python with LibreOffice's uno module (Debian: apt-get install python3-uno)")
+
+
+class Calculator:
+    """One soffice (started on first use) for many files; a context manager that always stops it."""
+
+    def __init__(self, timeout: float = TIMEOUT_S):
+        if not shutil.which("soffice"):
+            raise OfficeError("LibreOffice (soffice) is not installed (Debian: apt-get install "
+                              "libreoffice-calc-nogui python3-uno)")
+        self.timeout = timeout
+        self.python = uno_python()
+        self.folder = Path(tempfile.mkdtemp(prefix="xlbuild-check-"))
+        self.proc: subprocess.Popen | None = None
+        self.files = 0
+
+    def __enter__(self) -> Calculator:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def close(self) -> None:
+        self._stop()
+        shutil.rmtree(self.folder, ignore_errors=True)
+
+    @contextmanager
+    def open(self, path: Path, area: dict[str, str]):
+        """The file at `path` open and recalculated, reading `area` ({sheet: 'A1:AM520'});
+        Failed when it cannot be, or when it takes longer than the timeout in all."""
+        self.files += 1
+        copy = self.folder / f"file{self.files}{path.suffix.lower()}"
+        shutil.copyfile(path, copy)
+        deadline = time.monotonic() + self.timeout
+        try:
+            if self.proc is None:
+                self._start()
+            answer = self._command({"open": str(copy), "area": area}, deadline)
+            yield Book(self, answer["formulas"], _values(answer["values"]), deadline)
+            self._command({"close": True}, deadline)
+        finally:
+            copy.unlink(missing_ok=True)
+
+    def _command(self, command: dict, deadline: float) -> dict:
+        """The worker's answer to one command; Failed (and the worker stopped) on a refusal,
+        a crash or the deadline."""
+        assert self.proc and self.proc.stdin
+        try:
+            self.proc.stdin.write(json.dumps(command) + "\n")
+            self.proc.stdin.flush()
+            line = self._read(deadline - time.monotonic())
+        except TimeoutError:
+            self._stop()
+            raise Failed(f"timed out: LibreOffice took over {self.timeout:g} s") from None
+        except OSError:
+            line = None
+        if line is None:
+            self._stop()
+            raise Failed("damaged: LibreOffice stopped while reading it")
+        answer = json.loads(line)
+        if "refused" in answer:
+            raise Failed(answer["refused"])
+        if "error" in answer:
+            self._stop()  # a half-open document: start afresh for the next file
+            raise Failed(f"damaged: {answer['error'][:80]}")
+        return answer
+
+    def _start(self) -> None:
+        profile = self.folder / f"profile{self.files}"
+        (profile / "user").mkdir(parents=True)
+        (profile / "user" / "registrymodifications.xcu").write_text(_registry(), encoding="utf-8")
+        env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")}
+        self.proc = subprocess.Popen([self.python, str(WORKER), str(profile)], stdin=subprocess.PIPE,
+                                     stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True,
+                                     start_new_session=True, env=env, cwd=self.folder)
+        try:
+            ready = self._read(START_S)
+        except TimeoutError:
+            self._stop()
+            raise OfficeError(f"LibreOffice did not start within {START_S:g} s") from None
+        if ready is None or not json.loads(ready).get("ready"):
+            self._stop()
+            raise OfficeError("LibreOffice did not start")
+
+    def _read(self, timeout: float) -> str | None:
+        """The worker's next line, None if it has gone; TimeoutError after `timeout` seconds."""
+        assert self.proc and self.proc.stdout
+        with selectors.DefaultSelector() as sel:
+            sel.register(self.proc.stdout, selectors.EVENT_READ)
+            deadline = time.monotonic() + timeout
+            while True:
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    raise TimeoutError
+                if sel.select(left):
+                    line = self.proc.stdout.readline()
+                    return line or None
+
+    def _stop(self) -> None:
+        """Kill the worker's process group (the worker and its soffice) and reap it."""
+        proc, self.proc = self.proc, None
+        if proc is None:
+            return
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
+        for stream in (proc.stdin, proc.stdout):
+            try:
+                stream.close()
+            except OSError:
+                pass
+        proc.wait()
+
+
+def _values(sheets: dict) -> dict[str, list[list]]:
+    return {sheet: [[CellError(v["error"]) if isinstance(v, dict) else v for v in row] for row in rows]
+            for sheet, rows in sheets.items()}
