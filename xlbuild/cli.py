@@ -57,7 +57,8 @@ def parser() -> argparse.ArgumentParser:
         description="Write the mass-spring teaching workbook of the paper "
         "'Using a Spreadsheet to Study the Oscillatory Movement of a Mass-Spring System'.",
         epilog="Defaults are the paper's figure 2. Example: xlbuild --m 1.9 --c 0.4 --k 51 --u0 5. "
-        "For one workbook per student of a roster: xlbuild class --help",
+        "For one workbook per student of a roster: xlbuild class --help; to grade the "
+        "workbooks students hand back: xlbuild check --help",
     )
     for name, spec in SPECS.items():
         p.add_argument(
@@ -122,6 +123,8 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if argv[:1] == ["class"]:
         return class_main(argv[1:])
+    if argv[:1] == ["check"]:
+        return check_main(argv[1:])
     p = parser()
     args = p.parse_args(_join_values(p, argv))
     default = "mass_spring.xlsm" if args.macros else "mass_spring.xlsx"
@@ -280,3 +283,111 @@ def _progress(total: int):
     from tqdm import tqdm
 
     return tqdm(total=total, unit="workbook", file=sys.stderr, leave=False)
+
+
+# -- xlbuild check ------------------------------------------------------------------------------
+
+EXIT_UNCHECKED = 1  # some file could not be checked
+FORMATS = ("plain", "moodle", "canvas")
+
+
+def check_parser() -> argparse.ArgumentParser:
+    p = _Parser(
+        prog="xlbuild check",
+        allow_abbrev=False,
+        description="Grade the exercise workbooks students hand back (.xlsx, .xlsm, .ods): each "
+        "task by xlbuild's own computation, recalculated in LibreOffice with macros and links "
+        "disabled, never by the file's own checks or stored values.",
+        epilog="Exit status: 0 when every file was checked (whatever the scores), 1 when some "
+        "file could not be checked, 2 for a usage error.",
+    )
+    p.add_argument("paths", metavar="PATH", nargs="+", help="a returned file, or a folder of them")
+    p.add_argument("--manifest", action=_Once, metavar="FILE", default=None,
+                   help="the class set's manifest.csv: names, emails, roster columns and each "
+                   "student's tasks")
+    p.add_argument("--grades", action=_Once, metavar="FILE", default=None,
+                   help="write the gradebook file to import")
+    p.add_argument("--format", action=_Once, metavar="FORMAT", default="plain",
+                   help="of --grades: " + ", ".join(FORMATS) + " (default plain)")
+    p.add_argument("--assignment", action=_Once, metavar="NAME", default="Mass-spring workbook",
+                   help="the assignment's name in the gradebook file; for Canvas the exact "
+                   "header of its column, e.g. 'Spring workbook (4821)'")
+    p.add_argument("--feedback", action=_Once, metavar="DIR", default=None,
+                   help="write one feedback text per student into DIR")
+    p.add_argument("--json", action=_Once, metavar="FILE", default=None,
+                   help="write every result as JSON")
+    p.add_argument("--timeout", action=_Once, metavar="S", default="60",
+                   help="seconds one file may take in LibreOffice (default 60)")
+    return p
+
+
+def check_main(argv: list[str]) -> int:
+    """xlbuild check: usage errors first (exit 2), then every file, then the outputs."""
+    from . import classset, gradebook, grading, office
+
+    p = check_parser()
+    args = p.parse_args(_join_values(p, argv))
+    try:
+        if args.format not in FORMATS:
+            raise ParameterError(f"--format must be one of {', '.join(FORMATS)}; got {shown(args.format)}")
+        timeout = number(args.timeout)
+        if timeout is None or not 1 <= timeout <= 3600:
+            raise ParameterError("--timeout must be a number of seconds from 1 to 3600; "
+                                 f"got {shown(args.timeout)}")
+        missing = [path for path in args.paths if not os.path.exists(path)]
+        if missing:
+            raise ParameterError(f"PATH: no such file or folder: {shown(missing[0])}")
+        manifest = None
+        if args.manifest:
+            try:
+                manifest = classset.read_manifest(args.manifest)
+            except (OSError, ValueError, KeyError, UnicodeDecodeError) as e:
+                raise ParameterError(f"--manifest: cannot read {shown(args.manifest)}: "
+                                     f"{getattr(e, 'strerror', None) or e}") from None
+        if not args.assignment.strip() or not args.assignment.isprintable():
+            raise ParameterError("--assignment must be a name of printable characters; "
+                                 f"got {shown(args.assignment)}")
+        for option, target in (("--grades", args.grades), ("--json", args.json)):
+            if target and not os.path.isdir(os.path.dirname(os.path.abspath(target))):
+                raise ParameterError(f"{option}: cannot write {shown(target)}: its folder does not exist")
+    except ParameterError as e:
+        return _fail(str(e))
+    bar = None
+    try:
+        files = len(_spreadsheets(args.paths))
+        bar = _progress(files)
+        graded, unchecked = grading.grade_files([Path(x) for x in args.paths], manifest, timeout,
+                                                bar.update if bar else None)
+    except office.OfficeError as e:
+        print(f"xlbuild: error: {e}", file=sys.stderr)
+        return EXIT_UNCHECKED
+    finally:
+        if bar:
+            bar.close()
+    tasks = tuple(t.name for t in _all_tasks())
+    print(gradebook.table(graded, unchecked, tasks), end="")
+    try:
+        if args.grades:
+            rows, left_out = gradebook.write_grades(Path(args.grades), args.format, graded, args.assignment)
+            for path in left_out:
+                print(f"xlbuild: note: {path.name} is not in {args.grades}: its student is not known",
+                      file=sys.stderr)
+        if args.feedback:
+            gradebook.write_feedback(Path(args.feedback), graded)
+        if args.json:
+            gradebook.write_json(Path(args.json), graded, unchecked)
+    except OSError as e:
+        return _fail(f"cannot write: {e.strerror or e}")
+    return EXIT_UNCHECKED if unchecked else 0
+
+
+def _spreadsheets(paths: list[str]) -> list[Path]:
+    from . import untrusted
+
+    return untrusted.find([Path(x) for x in paths])[0]  # for the progress bar's length
+
+
+def _all_tasks():
+    from .exercise import TASKS
+
+    return TASKS

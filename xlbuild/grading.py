@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import model, office, sliders
+from . import model, office, sliders, untrusted
 from .address import cell, col_index, rc
 from .exercise import BY_NAME, TASKS, Task
 from .layout import SHEETS
@@ -77,22 +77,36 @@ MS, TS = SHEETS["mass_spring"], SHEETS["time_state"]
 RTOL, ATOL = 1e-7, 1e-12  # of a block's largest |value|: a right formula differs by ~1e-15
 INPUTS = ("m", "c", "k", "u0", "v0", "dt")
 ANGLES = ("theta_v", "theta_u", "theta_t")
+TIME_HELPER = MS.tables["helpers"].cell("position", list(sliders.SPEC["mass_spring"]).index("time"))
 # a cell reference in a formula as LibreOffice gives it ('$MassSpring.$C$4', 'C13'), not a
 # function name such as LOG10( or ATAN2(
 REF = re.compile(r"(?<![\w.$'])(?P<sheet>(?:\$?'[^']+'|\$?[A-Za-z_]\w*)[.!])?(?P<colabs>\$?)"
                  r"(?P<col>[A-Z]{1,3})(?P<rowabs>\$?)(?P<row>\d+)(?![\w(])")
 
 
-def area() -> dict[str, str]:
-    """What LibreOffice reads of each sheet: from A1 past every cell the layout names."""
-    out = {}
-    for lay in (MS, TS):
-        cells = [rc(a) for a in lay.cells.values()]
-        tab = lay.tables["table"]
-        last_row = max([tab.last_row - 1] + [r for r, _ in cells]) + 2
-        last_col = max([col_index(c) for t in lay.tables.values() for c in t.columns.values()]
-                       + [c for _, c in cells]) + 4  # the 3×3 blocks reach two columns right
-        out[lay.name] = f"{cell(0, 0)}:{cell(last_row, last_col)}"
+def formula_area() -> dict[str, list[str]]:
+    """The spans whose formula texts the checker reads: the first rows of every task's cells
+    (where a reference that moves on fill-down shows; which cells hold formulas at all is
+    asked of LibreOffice for the whole area)."""
+    out: dict[str, list[str]] = {}
+    for sheet, span in _task_spans():
+        first, _, last = span.partition(":")
+        (r0, c0), (r1, c1) = rc(first), rc(last or first)
+        out.setdefault(sheet, []).append(f"{cell(r0, c0)}:{cell(min(r1, r0 + DRIFT_ROWS), c1)}")
+    return out
+
+
+def _task_spans() -> list[tuple[str, str]]:
+    return [place for task in TASKS for place in places(task)]
+
+
+def area() -> dict[str, list[str]]:
+    """The spans whose values the checker reads: every task's cells and every input."""
+    out: dict[str, list[str]] = {}
+    for sheet, span in _task_spans():
+        out.setdefault(sheet, []).append(span)
+    out[MS.name] = [*(MS.cells[n] for n in INPUTS), TIME_HELPER, *out[MS.name]]
+    out[TS.name] = [*(TS.cells[n] for n in (*ANGLES, "scale")), *out[TS.name]]
     return out
 
 
@@ -113,8 +127,8 @@ def _cells(span: str) -> list[tuple[int, int]]:
     return [(r, c) for r in range(r0, r1 + 1) for c in range(c0, c1 + 1)]
 
 
-def _at(rows: list[list], r: int, c: int):
-    return rows[r][c] if r < len(rows) and c < len(rows[r]) else None
+def _at(grid: dict, r: int, c: int):
+    return grid.get((r, c))
 
 
 def _number(x) -> float | None:
@@ -132,7 +146,7 @@ class Inputs:
 
 def file_inputs(values: dict[str, list[list]]) -> Inputs | str:
     """The inputs of the file as it is, or why they cannot be used (one line)."""
-    ms, ts = values.get(MS.name, []), values.get(TS.name, [])
+    ms, ts = values.get(MS.name, {}), values.get(TS.name, {})
     got = {}
     for lay, rows, names in ((MS, ms, INPUTS), (TS, ts, (*ANGLES, "scale"))):
         for name in names:
@@ -145,8 +159,7 @@ def file_inputs(values: dict[str, list[list]]) -> Inputs | str:
         params = Params(**{n: check(n, v) for n, v in got.items()})
     except ParameterError as e:
         return f"inputs outside xlbuild's ranges: {e}"
-    helper = MS.tables["helpers"].cell("position", list(sliders.SPEC["mass_spring"]).index("time"))
-    row = _number(_at(ms, *rc(helper)))
+    row = _number(_at(ms, *rc(TIME_HELPER)))
     rows = MS.tables["table"].rows
     return Inputs(params, rows - 1 if row is None else min(max(int(round(row)), 0), rows - 1))
 
@@ -155,7 +168,7 @@ def second_inputs(first: Inputs) -> tuple[Inputs, dict[str, float]]:
     """The checker's own inputs, in the file's regime (the same damping ratio): other m, k,
     u₀, v₀, angles and current time; and the cells to write them into."""
     p = first.params
-    m, k = p.m * 1.25, p.k * 0.8
+    m, k = p.m * 1.25, p.k * 0.9  # m·k changes, so does c
     c = p.c * math.sqrt(m * k / (p.m * p.k))  # ζ = c/(2√(mk)) kept, so the regime is
     q = replace(p, m=m, c=c, k=k, u0=0.5 - 0.6 * p.u0, v0=0.3 - 0.7 * p.v0,
                 theta_v=p.theta_v + 23, theta_u=p.theta_u - 17, theta_t=p.theta_t + 11)
@@ -203,17 +216,17 @@ ONLY_OWN = ("right for the file's own inputs only: it does not follow the parame
             "number, or a parameter left out)")
 
 
-def formula_problem(task: Task, formulas: dict[str, list[list[str]]], want: Expected) -> TaskResult | None:
+def formula_problem(task: Task, book, want: Expected) -> TaskResult | None:
     """A task cell that should hold a formula and is empty or typed, or a reference that moves
-    on fill-down: read from the formulas themselves."""
+    on fill-down: read from the formulas themselves (`book`: the file open in LibreOffice)."""
     blocks = places(task)
     for sheet, span in blocks:
         for r, c in _cells(span):
-            f = _at(formulas.get(sheet, []), r, c) or ""
-            if (r, c) in want.formulas[sheet] and not f.startswith(("=", "{=")):
+            if (r, c) in want.formulas[sheet] and not book.is_formula(sheet, r, c):
+                empty = book.values.get(sheet, {}).get((r, c)) in ("", None)
                 return TaskResult(task.name, False, f"{sheet}!{cell(r, c)}",
-                                  "is empty" if f == "" else "holds a typed value, not a formula")
-    drift = _drift(formulas, blocks)
+                                  "is empty" if empty else "holds a typed value, not a formula")
+    drift = _drift(book.formulas, blocks)
     return TaskResult(task.name, False, *drift) if drift else None
 
 
@@ -221,19 +234,20 @@ def judge(task: Task, got: dict[str, list[list]], want: Expected) -> TaskResult:
     """A task's values against xlbuild's own for the same inputs."""
     for sheet, span in places(task):
         spots = _cells(span)
-        wrong = _first_wrong(got.get(sheet, []), [want.values[sheet].get(p) for p in spots], spots)
+        wrong = _first_wrong(got.get(sheet, {}), [want.values[sheet].get(p) for p in spots], spots)
         if wrong is not None:
             r, c, why = wrong
             return TaskResult(task.name, False, f"{sheet}!{cell(r, c)}", why)
     return TaskResult(task.name, True)
 
 
-def judge_inputs(book, want: Expected, values, writes: dict,
-                 failed: frozenset[str] = frozenset()) -> tuple[dict[str, TaskResult], bool]:
-    """Every task for one set of inputs (`writes`, already in `values`). A task whose cells read
-    a failed task's is judged on a recalculation with that task's cells overwritten by xlbuild's
-    values, so each mistake costs its own task only (`failed`: tasks already failed by their
-    formulas, whose values are not trusted either). Also whether the book was so written to."""
+def judge_inputs(book, want: Expected, values, writes: dict, failed: frozenset[str] = frozenset(),
+                 isolate: bool = True) -> dict[str, TaskResult]:
+    """Every task for one set of inputs (`writes`, already in `values`). A task whose cells
+    read a failed task's is judged on a recalculation with that task's cells overwritten by
+    xlbuild's values, so each mistake costs its own task only (`failed`: tasks already failed
+    by their formulas, whose values are not trusted either); without `isolate`, such a task
+    is left out."""
     judged: dict[str, TaskResult] = {}
     forced: set[str] = set()
     while len(judged) < len(TASKS):
@@ -245,13 +259,13 @@ def judge_inputs(book, want: Expected, values, writes: dict,
                     judge(task, values, want)
         more = {u for t in TASKS if t.name not in judged for u in READS.get(t.name, ())
                 if u in judged and not judged[u].passed and u not in forced}
-        if not more:
+        if not more or not isolate:
             break
         forced |= more
         blocks = {f"{sheet}!{span}": _block(want, sheet, span)
                   for name in sorted(forced) for sheet, span in places(BY_NAME[name])}
         values = book.recalculate({**writes, **blocks})
-    return judged, bool(forced)
+    return judged
 
 
 def _block(want: Expected, sheet: str, span: str) -> list[list[float]]:
@@ -294,7 +308,7 @@ def _drift(formulas, blocks) -> tuple[str, str] | None:
         for (r0, c0), (r1, c1) in zip(spots, spots[1:]):
             if c0 != c1 or r1 - rc(span.partition(":")[0])[0] > DRIFT_ROWS:
                 continue
-            a, b = (_at(formulas.get(sheet, []), r, c0) or "" for r in (r0, r1))
+            a, b = (_at(formulas.get(sheet, {}), r, c0) or "" for r in (r0, r1))
             if not a.startswith("=") or _r1c1(a, r0, c0) != _r1c1(b, r1, c1):
                 continue
             for x, y in zip(REF.finditer(a), REF.finditer(b)):
@@ -321,23 +335,28 @@ def _r1c1(formula: str, r: int, c: int) -> str:
 # -- a batch of returned files ----------------------------------------------------------------
 
 def grade_book(book, tasks: tuple[Task, ...]) -> tuple[TaskResult, ...] | str:
-    """Each task of a file open in LibreOffice, or why the file cannot be graded: its formulas,
-    then its values for the file's own inputs and for the checker's."""
+    """Each task of a file open in LibreOffice, or why the file cannot be graded: its formulas;
+    its values for the file's own inputs (the tasks whose cells read only right ones); then,
+    for every task, its values for the checker's inputs, a failed task's cells overwritten
+    with xlbuild's for the tasks that read them. Two recalculations for a right file."""
     first = file_inputs(book.values)
     if isinstance(first, str):
         return first
     second, cells = second_inputs(first)
     want = expected(first)
-    results = {t.name: formula_problem(t, book.formulas, want) for t in TASKS}
+    results = {t.name: formula_problem(t, book, want) for t in TASKS}
     failed = frozenset(name for name, r in results.items() if r is not None)
-    own, dirty = judge_inputs(book, want, book.values, {}, failed)
-    if dirty:
-        book.reopen()
-    other, _ = judge_inputs(book, expected(second), book.recalculate(cells), cells, failed)
+    own = judge_inputs(book, want, book.values, {}, failed, isolate=False)
+    other = judge_inputs(book, expected(second), book.recalculate(cells), cells, failed)
     for name in results:
         if results[name] is None:
-            results[name] = own[name] if not own[name].passed else (
-                replace(other[name], why=ONLY_OWN) if not other[name].passed else own[name])
+            mine = own.get(name)
+            if mine is not None and not mine.passed:
+                results[name] = mine
+            elif not other[name].passed:
+                results[name] = replace(other[name], why=ONLY_OWN) if mine else other[name]
+            else:
+                results[name] = other[name]
     return tuple(results[t.name] for t in tasks)
 
 
@@ -387,9 +406,8 @@ def assigned(student: Student | None, manifest) -> tuple[Task, ...]:
 
 def grade_files(paths, manifest: list[dict[str, str]] | None = None,
                 timeout: float = office.TIMEOUT_S, progress=None) -> tuple[list[Graded], list[Unchecked]]:
-    """Grade every spreadsheet of `paths` (files or folders) in one LibreOffice session."""
-    from . import untrusted
-
+    """Grade every spreadsheet of `paths` (files or folders) in one LibreOffice session: each
+    inspected by the gate first (xlbuild/untrusted.py), only the bytes it passed opened."""
     files, refused = untrusted.find(paths)
     unchecked = [Unchecked(r.path, r.reason) for r in refused]
     packages = []
@@ -405,7 +423,7 @@ def grade_files(paths, manifest: list[dict[str, str]] | None = None,
         for pkg in packages:
             student, flags = who[pkg.path]
             try:
-                with calc.open(pkg.path, area()) as book:
+                with calc.open(pkg.path, area(), formula_area(), pkg.sha256) as book:
                     results = grade_book(book, assigned(student, manifest))
             except office.Failed as e:
                 results = str(e)

@@ -8,6 +8,7 @@ soffice killed (their process group) and the next file starts a fresh pair.
 """
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import selectors
@@ -20,6 +21,8 @@ import time
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
+
+from .address import rc
 
 WORKER = Path(__file__).with_name("office_worker.py")
 TIMEOUT_S = 60.0  # one file: load, two recalculations, reads (a good one takes ~1-2 s)
@@ -39,26 +42,36 @@ class Failed(Exception):
     message is one line saying why."""
 
 
+Grid = dict[str, dict[tuple[int, int], object]]  # sheet -> (row, col) zero-based -> what it holds
+
+
 @dataclass
 class Book:
-    """A file open in LibreOffice: its formulas as the file holds them ('' where none) and its
-    values recalculated (float, str, None, CellError), sheet -> rows from A1 of the read area;
-    recalculate() writes other inputs and gives the values again."""
+    """A file open in LibreOffice: the formulas of the spans asked for, as the file holds them
+    ('' where none), and the values of the others recalculated (float, str, CellError; '' for
+    an empty cell), each by sheet and (row, col); recalculate() writes other inputs and gives
+    the values again."""
 
     calculator: Calculator
-    formulas: dict[str, list[list[str]]]
-    values: dict[str, list[list]]
+    area: dict[str, list[str]]
+    formulas: Grid
+    values: Grid
     deadline: float
+    formula_cells: dict[str, list[tuple[int, int, int, int]]]  # where the area holds formulas
 
-    def recalculate(self, inputs: dict[str, float | list[list[float]]]) -> dict[str, list[list]]:
+    def is_formula(self, sheet: str, row: int, col: int) -> bool:
+        """Whether the cell holds a formula (as the file was loaded)."""
+        return any(t <= row <= b and lo <= col <= r for t, lo, b, r in self.formula_cells.get(sheet, ()))
+
+    def recalculate(self, inputs: dict[str, float | list[list[float]]]) -> Grid:
         """The values with `inputs` written into the file's cells ({'MassSpring!C4': 5.1}, or a
         block of numbers for a range {'MassSpring!C13:C15': [[1], [2], [3]]}); what an earlier
         call wrote stays."""
-        return _values(self.calculator._command({"set": inputs}, self.deadline)["values"])
+        return _grid(self.area, self.calculator._command({"set": inputs}, self.deadline)["values"])
 
-    def reopen(self) -> dict[str, list[list]]:
+    def reopen(self) -> Grid:
         """The file loaded again as it is (nothing written), recalculated: its values."""
-        return _values(self.calculator._command({"reopen": True}, self.deadline)["values"])
+        return _grid(self.area, self.calculator._command({"reopen": True}, self.deadline)["values"])
 
 
 # Security settings of the private profile: macros never run (the very high level, and
@@ -122,18 +135,25 @@ class Calculator:
         shutil.rmtree(self.folder, ignore_errors=True)
 
     @contextmanager
-    def open(self, path: Path, area: dict[str, str]):
-        """The file at `path` open and recalculated, reading `area` ({sheet: 'A1:AM520'});
-        Failed when it cannot be, or when it takes longer than the timeout in all."""
+    def open(self, path: Path, area: dict[str, list[str]], formulas: dict[str, list[str]],
+             sha256: str | None = None):
+        """The file at `path` open and recalculated, reading the values of `area` and the
+        formulas of `formulas` ({sheet: ['C4', 'B13:D513']}); Failed when it cannot be, when
+        it takes longer than the timeout in all, or when its bytes are no longer those the
+        gate inspected (`sha256`)."""
         self.files += 1
         copy = self.folder / f"file{self.files}{path.suffix.lower()}"
         shutil.copyfile(path, copy)
+        if sha256 is not None and hashlib.sha256(copy.read_bytes()).hexdigest() != sha256:
+            copy.unlink()
+            raise Failed("changed while being checked: not the file inspected")
         deadline = time.monotonic() + self.timeout
         try:
             if self.proc is None:
                 self._start()
-            answer = self._command({"open": str(copy), "area": area}, deadline)
-            yield Book(self, answer["formulas"], _values(answer["values"]), deadline)
+            answer = self._command({"open": str(copy), "area": area, "formulas": formulas}, deadline)
+            yield Book(self, area, _grid(formulas, answer["formulas"]), _grid(area, answer["values"]),
+                       deadline, {k: [tuple(b) for b in v] for k, v in answer["formula_cells"].items()})
             self._command({"close": True}, deadline)
         finally:
             copy.unlink(missing_ok=True)
@@ -210,6 +230,14 @@ class Calculator:
         proc.wait()
 
 
-def _values(sheets: dict) -> dict[str, list[list]]:
-    return {sheet: [[CellError(v["error"]) if isinstance(v, dict) else v for v in row] for row in rows]
-            for sheet, rows in sheets.items()}
+def _grid(area: dict[str, list[str]], sheets: dict[str, list]) -> Grid:
+    """The worker's blocks (rows of each span, in the order asked) by sheet and (row, col)."""
+    out: Grid = {}
+    for sheet, blocks in sheets.items():
+        grid = out.setdefault(sheet, {})
+        for span, rows in zip(area[sheet], blocks):
+            r0, c0 = rc(span.partition(":")[0])
+            for i, row in enumerate(rows):
+                for j, v in enumerate(row):
+                    grid[r0 + i, c0 + j] = CellError(v["error"]) if isinstance(v, dict) else v
+    return out

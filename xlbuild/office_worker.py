@@ -5,18 +5,18 @@ It starts one headless soffice with the private profile PROFILE_DIR (macros disa
 never updated: xlbuild/office.py writes it), connects, says {"ready": true} on stdout, then
 answers one JSON command per stdin line, one JSON line each:
 
-    {"open": P, "area": {sheet: "A1:AM520"}}  -> {"formulas": {sheet: rows}, "values": {sheet: rows}}
-                                                 or {"refused": TEXT}
-    {"set": {"Sheet!C4": 5.1, "Sheet!C13:C15": [[1], [2], [3]]}}
-                                              -> {"values": {sheet: rows}}
-    {"reopen": true}                          -> {"values": {sheet: rows}} (the file as loaded)
-    {"close": true}                           -> {"closed": true}
+    {"open": P, "area": {sheet: [span, ...]}, "formulas": {sheet: [span, ...]}}
+        -> {"formulas": {sheet: [rows, ...]}, "values": {sheet: [rows, ...]},
+            "formula_cells": {sheet: [[top, left, bottom, right], ...]}}  or {"refused": TEXT}
+    {"set": {"Sheet!C4": 5.1, "Sheet!C13:C15": [[1], [2], [3]]}}  -> {"values": ...}
+    {"reopen": true}  -> {"values": ...} (the file as loaded again)
+    {"close": true}   -> {"closed": true}
 
-A file is loaded hidden, macros never executed, links not updated, automatic calculation off,
-and recalculated (calculateAll) before its area is read in bulk; "set" writes numbers into the
-open file's cells and recalculates again. A value is a float, a str, null (empty) or
-{"error": NAME}. The parent kills this process's group (it and soffice) when a file takes too
-long.
+A file is loaded hidden, macros never executed, links not updated, automatic calculation off;
+its formulas are read, then it is recalculated (calculateAll) and each span read in bulk, in
+the order asked; "set" writes numbers into the open file's cells and recalculates again. A
+value is a float, a str ('' also for an empty cell) or {"error": NAME}. The parent kills this
+process's group (it and soffice) when a file takes too long.
 """
 import json
 import os
@@ -79,59 +79,94 @@ def column(c):
     return name
 
 
+def bounds(sheet, spans):
+    """The range covering every span of a sheet, and each span's (top, left, bottom, right)
+    inside it: one bulk read costs a few ms, each UNO call ~1-3 ms, so one read, then slices."""
+    boxes = []
+    for span in spans:
+        a = sheet.getCellRangeByName(span).getRangeAddress()
+        boxes.append((a.StartRow, a.StartColumn, a.EndRow, a.EndColumn))
+    top, left = min(b[0] for b in boxes), min(b[1] for b in boxes)
+    bottom, right = max(b[2] for b in boxes), max(b[3] for b in boxes)
+    whole = sheet.getCellRangeByPosition(left, top, right, bottom)
+    return whole, [(t - top, lo - left, b - top, r - left) for t, lo, b, r in boxes]
+
+
+def _slice(grid, box):
+    top, left, bottom, right = box
+    return [list(row[left:right + 1]) for row in grid[top:bottom + 1]]
+
+
 def read(doc, area):
-    """sheet -> rows of the area's values ('' for an empty cell or an empty text), each error
-    named: #N/A found for all of them by one ISNA array formula, any other error by its code."""
+    """sheet -> the values of each of its spans, as rows; errors named: #N/A found for all of
+    them by one ISNA array formula per sheet, any other error by its own code."""
     out = {}
-    for name, span in area.items():
+    for name, spans in area.items():
         if not doc.Sheets.hasByName(name):
             continue
-        rng = doc.Sheets.getByName(name).getCellRangeByName(span)
-        rows = [list(vs) for vs in rng.getDataArray()]
-        errors = [(r, c) for r, vs in enumerate(rows) for c, v in enumerate(vs) if v is None]
+        sheet = doc.Sheets.getByName(name)
+        whole, boxes = bounds(sheet, spans)
+        grid = whole.getDataArray()
+        blocks = [_slice(grid, box) for box in boxes]
+        errors = sorted({(box[0] + r, box[1] + c) for box, rows in zip(boxes, blocks)
+                         for r, vs in enumerate(rows) for c, v in enumerate(vs) if v is None})
         if errors:
-            where = rng.getRangeAddress()
-            na = not_available(doc, name, errors, where.StartRow, where.StartColumn)
-            others = 0
+            na = not_available(doc, sheet, whole, errors)
+            named, asked = {}, 0
             for r, c in errors:
                 if (r, c) in na:
-                    rows[r][c] = {"error": "#N/A"}
+                    named[r, c] = "#N/A"
                     continue
-                others += 1  # asking a cell costs ~1.6 ms: name the first few, the rest "#ERR"
-                code = rng.getCellByPosition(c, r).getError() if others <= MAX_ASKED else 0
-                rows[r][c] = {"error": ERRORS.get(code, f"Err:{code}" if code else "#ERR")}
-        out[name] = rows
+                asked += 1  # asking a cell costs ~1.6 ms: name the first few, the rest "#ERR"
+                code = whole.getCellByPosition(c, r).getError() if asked <= MAX_ASKED else 0
+                named[r, c] = ERRORS.get(code, f"Err:{code}" if code else "#ERR")
+            for box, rows in zip(boxes, blocks):
+                for r, vs in enumerate(rows):
+                    for c, v in enumerate(vs):
+                        if v is None:
+                            vs[c] = {"error": named[box[0] + r, box[1] + c]}
+        out[name] = blocks
     return out
 
 
 MAX_ASKED = 200
+SCRATCH_ROW = 200000  # zero-based: far below anything a workbook of ours holds (the gate: 100000)
 
 
-def not_available(doc, sheet, cells, row0, col0):
-    """The (row, column)s of `cells` that hold #N/A: ISNA over their bounding box, as one array
-    formula on a scratch sheet, calculated, read, and the sheet removed."""
-    top, left = min(r for r, _ in cells), min(c for _, c in cells)
-    bottom, right = max(r for r, _ in cells), max(c for _, c in cells)
-    box = (f"$'{sheet.replace(chr(39), chr(39) * 2)}'.{column(col0 + left)}{row0 + top + 1}:"
-           f"{column(col0 + right)}{row0 + bottom + 1}")
-    scratch = "xlbuild_check_errors"
-    doc.Sheets.insertNewByName(scratch, doc.Sheets.Count)
+def not_available(doc, sheet, whole, errors):
+    """The (row, column)s of `errors` (inside `whole`) that hold #N/A: ISNA over their bounding
+    box as one array formula far below on the same sheet, calculated, read, and cleared."""
+    top, left = min(r for r, _ in errors), min(c for _, c in errors)
+    bottom, right = max(r for r, _ in errors), max(c for _, c in errors)
+    a = whole.getRangeAddress()
+    box = (f"{column(a.StartColumn + left)}{a.StartRow + top + 1}:"
+           f"{column(a.StartColumn + right)}{a.StartRow + bottom + 1}")
+    target = sheet.getCellRangeByPosition(0, SCRATCH_ROW, right - left, SCRATCH_ROW + bottom - top)
     try:
-        target = doc.Sheets.getByName(scratch).getCellRangeByPosition(0, 0, right - left, bottom - top)
         target.setArrayFormula(f"=IF(ISNA({box});1;0)")
         doc.calculate()
         flags = target.getDataArray()
     finally:
-        doc.Sheets.removeByName(scratch)
-    return {(r, c) for r, c in cells if flags[r - top][c - left] == 1.0}
+        target.clearContents(VALUE | STRING | FORMULA)
+    return {(r, c) for r, c in errors if flags[r - top][c - left] == 1.0}
 
 
-def formulas_of(doc, area):
+def formula_cells(doc, name, spans):
+    """The (top, left, bottom, right)s, zero-based, of the cells holding a formula within the
+    range covering `spans`: one query, not every formula's text."""
+    whole, _ = bounds(doc.Sheets.getByName(name), spans)
+    found = whole.queryContentCells(FORMULA)
+    return [[a.StartRow, a.StartColumn, a.EndRow, a.EndColumn] for a in found.getRangeAddresses()]
+
+
+def formulas_of(doc, spans):
+    """sheet -> the formulas of each of its spans, as rows ('' where none)."""
     out = {}
-    for name, span in area.items():
-        if doc.Sheets.hasByName(name):
-            block = doc.Sheets.getByName(name).getCellRangeByName(span)
-            out[name] = [list(row) for row in block.getFormulaArray()]
+    for name, wanted in spans.items():
+        if doc.Sheets.hasByName(name) and wanted:
+            whole, boxes = bounds(doc.Sheets.getByName(name), wanted)
+            grid = whole.getFormulaArray()
+            out[name] = [_slice(grid, box) for box in boxes]
     return out
 
 
@@ -152,7 +187,7 @@ class Open:
             doc.close(True)
         return {"closed": True}
 
-    def open(self, path, area):
+    def open(self, path, area, formulas):
         self.close()
         try:
             doc = load(self.desktop, path)
@@ -165,9 +200,11 @@ class Open:
             return {"refused": "not a spreadsheet"}
         self.doc, self.area = doc, area
         doc.enableAutomaticCalculation(False)
-        formulas = formulas_of(doc, area)
+        text = formulas_of(doc, formulas)
+        where = {name: formula_cells(doc, name, spans) for name, spans in area.items()
+                 if doc.Sheets.hasByName(name)}
         doc.calculateAll()
-        return {"formulas": formulas, "values": read(doc, area)}
+        return {"formulas": text, "formula_cells": where, "values": read(doc, area)}
 
     def set(self, inputs):
         """Numbers into cells, a block of them into a range (its contents cleared first: an
@@ -185,9 +222,9 @@ class Open:
     def answer(self, command):
         if "open" in command:
             self.path = command["open"]
-            return self.open(command["open"], command["area"])
+            return self.open(command["open"], command["area"], command["formulas"])
         if "reopen" in command:
-            return {"values": self.open(self.path, self.area)["values"]}
+            return {"values": self.open(self.path, self.area, {})["values"]}
         if "set" in command:
             return self.set(command["set"])
         return self.close()
