@@ -200,15 +200,19 @@ def _sampling(p, t_end: float) -> str:
 SEED_MAX = 2**63 - 1
 
 
+def _subcommand(name: str, description: str, epilog: str) -> argparse.ArgumentParser:
+    """The parser of `xlbuild NAME`: the same one-line errors and no abbreviated options."""
+    return _Parser(prog=f"xlbuild {name}", allow_abbrev=False, description=description, epilog=epilog)
+
+
 def class_parser() -> argparse.ArgumentParser:
-    p = _Parser(
-        prog="xlbuild class",
-        allow_abbrev=False,
-        description="Write one workbook per student of a roster, each with the student's own "
-        "parameters, plus manifest.csv (who got which file and parameters) and key.csv (the "
-        "answers to check by hand).",
-        epilog="The roster is a CSV: id,name,email; or Moodle's or Canvas's grade export. "
-        "The same roster, seed and config always give the same files.",
+    p = _subcommand(
+        "class",
+        "Write one workbook per student of a roster, each with the student's own parameters, "
+        "plus manifest.csv (who got which file and parameters) and key.csv (the answers to "
+        "check by hand).",
+        "The roster is a CSV: id,name,email; or Moodle's or Canvas's grade export. The same "
+        "roster, seed and config always give the same files.",
     )
     p.add_argument("roster", metavar="ROSTER", help="the roster CSV (UTF-8, comma or semicolon)")
     p.add_argument("-o", "--output", action=_Once, metavar="DIR", default=None, required=True,
@@ -292,14 +296,13 @@ FORMATS = ("plain", "moodle", "canvas")
 
 
 def check_parser() -> argparse.ArgumentParser:
-    p = _Parser(
-        prog="xlbuild check",
-        allow_abbrev=False,
-        description="Grade the exercise workbooks students hand back (.xlsx, .xlsm, .ods): each "
-        "task by xlbuild's own computation, recalculated in LibreOffice with macros and links "
-        "disabled, never by the file's own checks or stored values.",
-        epilog="Exit status: 0 when every file was checked (whatever the scores), 1 when some "
-        "file could not be checked, 2 for a usage error.",
+    p = _subcommand(
+        "check",
+        "Grade the exercise workbooks students hand back (.xlsx, .xlsm, .ods): each task by "
+        "xlbuild's own computation, recalculated in LibreOffice with macros and links disabled, "
+        "never by the file's own checks or stored values.",
+        "Exit status: 0 when every file was checked (whatever the scores), 1 when some file "
+        "could not be checked, 2 for a usage error.",
     )
     p.add_argument("paths", metavar="PATH", nargs="+", help="a returned file, or a folder of them")
     p.add_argument("--manifest", action=_Once, metavar="FILE", default=None,
