@@ -26,6 +26,7 @@ import spreadsheets as ss
 from students import FIG3, MISTAKES, model_student, write
 
 from xlbuild import classset, exercise, grading, office, workbook
+from xlbuild.address import rc
 from xlbuild.cli import main
 from xlbuild.layout import MASS_SPRING as MS
 from xlbuild.layout import SHEETS
@@ -364,3 +365,16 @@ def test_the_cli_on_good_files_and_the_hostile_corpus(corpus, tmp_path):
                                     for p in tmp_path.rglob("*") if p.is_file() and p.parent != outside)]
     assert not any("TOP-SECRET-7f3a9c" in text for text in outputs)
     assert seconds < 120, seconds
+
+
+def test_an_answer_nobody_waited_for_does_not_shift_the_next(corpus):
+    """A recalculation sent and never waited for (an error in between) is drained before the
+    next file: the next file's values are its own, not the stale answer."""
+    folder, files = corpus
+    with office.Calculator() as calc:
+        with calc.open(files["model figure 3"], grading.area(), grading.formula_area()) as book:
+            book.send({f"{MS.name}!{MS.cells['m']}": 9.5})  # never waited for
+        with calc.open(files["model"], grading.area(), grading.formula_area()) as book:
+            p = grading.file_inputs(book.values).params
+            assert (p.m, p.k) == (5.1, 250)
+            assert book.recalculate({f"{MS.name}!{MS.cells['m']}": 2.5})[MS.name][rc(MS.cells["m"])] == 2.5

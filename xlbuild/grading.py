@@ -343,11 +343,13 @@ def grade_book(book, tasks: tuple[Task, ...]) -> tuple[TaskResult, ...] | str:
     if isinstance(first, str):
         return first
     second, cells = second_inputs(first)
+    again = book.send(cells)  # LibreOffice recalculates while the file's own inputs are judged
     want = expected(first)
     results = {t.name: formula_problem(t, book, want) for t in TASKS}
     failed = frozenset(name for name, r in results.items() if r is not None)
     own = judge_inputs(book, want, book.values, {}, failed, isolate=False)
-    other = judge_inputs(book, expected(second), book.recalculate(cells), cells, failed)
+    theirs = expected(second)
+    other = judge_inputs(book, theirs, again(), cells, failed)
     for name in results:
         if results[name] is None:
             mine = own.get(name)
@@ -411,15 +413,17 @@ def grade_files(paths, manifest: list[dict[str, str]] | None = None,
     files, refused = untrusted.find(paths)
     unchecked = [Unchecked(r.path, r.reason) for r in refused]
     packages = []
-    for path in files:
-        verdict = untrusted.inspect(path)
-        if isinstance(verdict, untrusted.Refused):
-            unchecked.append(Unchecked(verdict.path, verdict.reason))
-        else:
-            packages.append(verdict)
-    who = identify(packages, manifest)
     graded = []
     with office.Calculator(timeout) as calc:
+        if files:
+            calc.start()  # soffice starts (~1 s) while the gate reads the files
+        for path in files:
+            verdict = untrusted.inspect(path)
+            if isinstance(verdict, untrusted.Refused):
+                unchecked.append(Unchecked(verdict.path, verdict.reason))
+            else:
+                packages.append(verdict)
+        who = identify(packages, manifest)
         for pkg in packages:
             student, flags = who[pkg.path]
             try:

@@ -67,7 +67,12 @@ class Book:
         """The values with `inputs` written into the file's cells ({'MassSpring!C4': 5.1}, or a
         block of numbers for a range {'MassSpring!C13:C15': [[1], [2], [3]]}); what an earlier
         call wrote stays."""
-        return _grid(self.area, self.calculator._command({"set": inputs}, self.deadline)["values"])
+        return self.send(inputs)()
+
+    def send(self, inputs: dict[str, float | list[list[float]]]):
+        """recalculate(), started: the returned callable waits for and gives the values."""
+        waiting = self.calculator._send({"set": inputs}, self.deadline)
+        return lambda: _grid(self.area, waiting()["values"])
 
     def reopen(self) -> Grid:
         """The file loaded again as it is (nothing written), recalculated: its values."""
@@ -123,6 +128,8 @@ class Calculator:
         self.folder = Path(tempfile.mkdtemp(prefix="xlbuild-check-"))
         self.proc: subprocess.Popen | None = None
         self.files = 0
+        self.unanswered = 0  # commands sent whose answer is not read yet
+        self.ready = False  # the worker said it is connected to its soffice
 
     def __enter__(self) -> Calculator:
         return self
@@ -149,23 +156,38 @@ class Calculator:
             raise Failed("changed while being checked: not the file inspected")
         deadline = time.monotonic() + self.timeout
         try:
-            if self.proc is None:
-                self._start()
-            answer = self._command({"open": str(copy), "area": area, "formulas": formulas}, deadline)
+            self._start()
+            command = {"open": str(copy), "area": _boxes(area), "formulas": _boxes(formulas)}
+            answer = self._command(command, deadline)
             yield Book(self, area, _grid(formulas, answer["formulas"]), _grid(area, answer["values"]),
                        deadline, {k: [tuple(b) for b in v] for k, v in answer["formula_cells"].items()})
-            self._command({"close": True}, deadline)
         finally:
             copy.unlink(missing_ok=True)
 
     def _command(self, command: dict, deadline: float) -> dict:
         """The worker's answer to one command; Failed (and the worker stopped) on a refusal,
         a crash or the deadline."""
+        return self._send(command, deadline)()
+
+    def _send(self, command: dict, deadline: float):
+        """Send one command now; the returned callable waits for its answer (so Python's own
+        work can go on while LibreOffice computes). An answer nobody waited for (an exception
+        in between) is read and dropped first, so answers never shift."""
         assert self.proc and self.proc.stdin
+        while self.unanswered:
+            self._answer(deadline)
         try:
             self.proc.stdin.write(json.dumps(command) + "\n")
             self.proc.stdin.flush()
-            line = self._read(deadline - time.monotonic())
+        except OSError:
+            return lambda: self._answer(deadline, broken=True)
+        self.unanswered += 1
+        return lambda: self._answer(deadline)
+
+    def _answer(self, deadline: float, broken: bool = False) -> dict:
+        self.unanswered = max(0, self.unanswered - 1)
+        try:
+            line = None if broken else self._read(deadline - time.monotonic())
         except TimeoutError:
             self._stop()
             raise Failed(f"timed out: LibreOffice took over {self.timeout:g} s") from None
@@ -182,7 +204,11 @@ class Calculator:
             raise Failed(f"damaged: {answer['error'][:80]}")
         return answer
 
-    def _start(self) -> None:
+    def start(self) -> None:
+        """Start the worker and its soffice now, without waiting for them (the first file
+        waits): the caller's own work goes on meanwhile."""
+        if self.proc is not None:
+            return
         profile = self.folder / f"profile{self.files}"
         (profile / "user").mkdir(parents=True)
         (profile / "user" / "registrymodifications.xcu").write_text(_registry(), encoding="utf-8")
@@ -190,6 +216,12 @@ class Calculator:
         self.proc = subprocess.Popen([self.python, str(WORKER), str(profile)], stdin=subprocess.PIPE,
                                      stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True,
                                      start_new_session=True, env=env, cwd=self.folder)
+        self.ready = False
+
+    def _start(self) -> None:
+        self.start()
+        if self.ready:
+            return
         try:
             ready = self._read(START_S)
         except TimeoutError:
@@ -198,6 +230,7 @@ class Calculator:
         if ready is None or not json.loads(ready).get("ready"):
             self._stop()
             raise OfficeError("LibreOffice did not start")
+        self.ready = True
 
     def _read(self, timeout: float) -> str | None:
         """The worker's next line, None if it has gone; TimeoutError after `timeout` seconds."""
@@ -215,7 +248,7 @@ class Calculator:
 
     def _stop(self) -> None:
         """Kill the worker's process group (the worker and its soffice) and reap it."""
-        proc, self.proc = self.proc, None
+        proc, self.proc, self.unanswered, self.ready = self.proc, None, 0, False
         if proc is None:
             return
         try:
@@ -230,14 +263,41 @@ class Calculator:
         proc.wait()
 
 
+def _boxes(area: dict[str, list[str]]) -> dict[str, list[list[int]]]:
+    """Each sheet's spans as a few boxes covering them, [top, left, bottom, right] zero-based:
+    two boxes merge while the union is at most twice the cells they hold (each UNO call costs
+    ~2 ms, each cell read a little: a few bulk reads, not one per span nor one huge one)."""
+    out = {}
+    for sheet, spans in area.items():
+        boxes = []  # [top, left, bottom, right, cells held]
+        for span in spans:
+            (r0, c0), (r1, c1) = (rc(x) for x in (span.split(":") * 2)[:2])
+            boxes.append([r0, c0, r1, c1, (r1 - r0 + 1) * (c1 - c0 + 1)])
+        merged = True
+        while merged:
+            merged = False
+            for i in range(len(boxes)):
+                for j in range(i + 1, len(boxes)):
+                    a, b = boxes[i], boxes[j]
+                    union = [min(a[0], b[0]), min(a[1], b[1]), max(a[2], b[2]), max(a[3], b[3])]
+                    if (union[2] - union[0] + 1) * (union[3] - union[1] + 1) <= 2 * (a[4] + b[4]):
+                        boxes[i] = [*union, a[4] + b[4]]
+                        del boxes[j]
+                        merged = True
+                        break
+                if merged:
+                    break
+        out[sheet] = [box[:4] for box in boxes]
+    return out
+
+
 def _grid(area: dict[str, list[str]], sheets: dict[str, list]) -> Grid:
-    """The worker's blocks (rows of each span, in the order asked) by sheet and (row, col)."""
+    """The worker's rows of each box, by sheet and (row, col)."""
     out: Grid = {}
+    boxes = _boxes(area)
     for sheet, blocks in sheets.items():
         grid = out.setdefault(sheet, {})
-        for span, rows in zip(area[sheet], blocks):
-            r0, c0 = rc(span.partition(":")[0])
-            for i, row in enumerate(rows):
-                for j, v in enumerate(row):
-                    grid[r0 + i, c0 + j] = CellError(v["error"]) if isinstance(v, dict) else v
+        for (top, left, _, _), rows in zip(boxes[sheet], blocks):
+            grid.update({(top + i, left + j): CellError(v["error"]) if isinstance(v, dict) else v
+                         for i, row in enumerate(rows) for j, v in enumerate(row)})
     return out

@@ -5,16 +5,16 @@ It starts one headless soffice with the private profile PROFILE_DIR (macros disa
 never updated: xlbuild/office.py writes it), connects, says {"ready": true} on stdout, then
 answers one JSON command per stdin line, one JSON line each:
 
-    {"open": P, "area": {sheet: [span, ...]}, "formulas": {sheet: [span, ...]}}
-        -> {"formulas": {sheet: [rows, ...]}, "values": {sheet: [rows, ...]},
-            "formula_cells": {sheet: [[top, left, bottom, right], ...]}}  or {"refused": TEXT}
+    {"open": P, "area": {sheet: [BOX, ...]}, "formulas": {sheet: [BOX, ...]}}
+        (BOX: [top, left, bottom, right], zero-based)  -> {"formulas": {sheet: [rows, ...]},
+        "values": {sheet: [rows, ...]}, "formula_cells": {sheet: [BOX, ...]}}  or {"refused": TEXT}
     {"set": {"Sheet!C4": 5.1, "Sheet!C13:C15": [[1], [2], [3]]}}  -> {"values": ...}
     {"reopen": true}  -> {"values": ...} (the file as loaded again)
     {"close": true}   -> {"closed": true}
 
 A file is loaded hidden, macros never executed, links not updated, automatic calculation off;
-its formulas are read, then it is recalculated (calculateAll) and each span read in bulk, in
-the order asked; "set" writes numbers into the open file's cells and recalculates again. A
+its formulas are read, then it is recalculated (calculateAll) and each sheet's box read in
+bulk (rows and columns zero-based); "set" writes numbers into the open file's cells and recalculates again. A
 value is a float, a str ('' also for an empty cell) or {"error": NAME}. The parent kills this
 process's group (it and soffice) when a file takes too long.
 """
@@ -79,54 +79,39 @@ def column(c):
     return name
 
 
-def bounds(sheet, spans):
-    """The range covering every span of a sheet, and each span's (top, left, bottom, right)
-    inside it: one bulk read costs a few ms, each UNO call ~1-3 ms, so one read, then slices."""
-    boxes = []
-    for span in spans:
-        a = sheet.getCellRangeByName(span).getRangeAddress()
-        boxes.append((a.StartRow, a.StartColumn, a.EndRow, a.EndColumn))
-    top, left = min(b[0] for b in boxes), min(b[1] for b in boxes)
-    bottom, right = max(b[2] for b in boxes), max(b[3] for b in boxes)
-    whole = sheet.getCellRangeByPosition(left, top, right, bottom)
-    return whole, [(t - top, lo - left, b - top, r - left) for t, lo, b, r in boxes]
-
-
-def _slice(grid, box):
+def box_range(doc, name, box):
+    """The range of (top, left, bottom, right), zero-based, on sheet `name`."""
     top, left, bottom, right = box
-    return [list(row[left:right + 1]) for row in grid[top:bottom + 1]]
+    return doc.Sheets.getByName(name).getCellRangeByPosition(left, top, right, bottom)
 
 
 def read(doc, area):
-    """sheet -> the values of each of its spans, as rows; errors named: #N/A found for all of
-    them by one ISNA array formula per sheet, any other error by its own code."""
+    """sheet -> the rows of each of its boxes' values; errors named: #N/A found for all of them
+    by one ISNA array formula a box, any other error by its own code. One bulk read a box: each
+    UNO call costs ~2 ms, a bulk read of thousands of cells a few."""
     out = {}
-    for name, spans in area.items():
-        if not doc.Sheets.hasByName(name):
-            continue
-        sheet = doc.Sheets.getByName(name)
-        whole, boxes = bounds(sheet, spans)
-        grid = whole.getDataArray()
-        blocks = [_slice(grid, box) for box in boxes]
-        errors = sorted({(box[0] + r, box[1] + c) for box, rows in zip(boxes, blocks)
-                         for r, vs in enumerate(rows) for c, v in enumerate(vs) if v is None})
-        if errors:
-            na = not_available(doc, sheet, whole, errors)
-            named, asked = {}, 0
-            for r, c in errors:
-                if (r, c) in na:
-                    named[r, c] = "#N/A"
-                    continue
-                asked += 1  # asking a cell costs ~1.6 ms: name the first few, the rest "#ERR"
-                code = whole.getCellByPosition(c, r).getError() if asked <= MAX_ASKED else 0
-                named[r, c] = ERRORS.get(code, f"Err:{code}" if code else "#ERR")
-            for box, rows in zip(boxes, blocks):
-                for r, vs in enumerate(rows):
-                    for c, v in enumerate(vs):
-                        if v is None:
-                            vs[c] = {"error": named[box[0] + r, box[1] + c]}
-        out[name] = blocks
+    for name, boxes in area.items():
+        if doc.Sheets.hasByName(name):
+            out[name] = [read_box(doc, name, box) for box in boxes]
     return out
+
+
+def read_box(doc, name, box):
+    """The rows of one box's values, errors named."""
+    whole = box_range(doc, name, box)
+    rows = [list(vs) for vs in whole.getDataArray()]
+    errors = [(r, c) for r, vs in enumerate(rows) for c, v in enumerate(vs) if v is None]
+    if errors:
+        na = not_available(doc, doc.Sheets.getByName(name), whole, errors)
+        asked = 0
+        for r, c in errors:
+            if (r, c) in na:
+                rows[r][c] = {"error": "#N/A"}
+                continue
+            asked += 1  # asking a cell costs ~1.6 ms: name the first few, the rest "#ERR"
+            code = whole.getCellByPosition(c, r).getError() if asked <= MAX_ASKED else 0
+            rows[r][c] = {"error": ERRORS.get(code, f"Err:{code}" if code else "#ERR")}
+    return rows
 
 
 MAX_ASKED = 200
@@ -151,23 +136,20 @@ def not_available(doc, sheet, whole, errors):
     return {(r, c) for r, c in errors if flags[r - top][c - left] == 1.0}
 
 
-def formula_cells(doc, name, spans):
+def formula_cells(doc, name, boxes):
     """The (top, left, bottom, right)s, zero-based, of the cells holding a formula within the
-    range covering `spans`: one query, not every formula's text."""
-    whole, _ = bounds(doc.Sheets.getByName(name), spans)
-    found = whole.queryContentCells(FORMULA)
-    return [[a.StartRow, a.StartColumn, a.EndRow, a.EndColumn] for a in found.getRangeAddresses()]
-
-
-def formulas_of(doc, spans):
-    """sheet -> the formulas of each of its spans, as rows ('' where none)."""
-    out = {}
-    for name, wanted in spans.items():
-        if doc.Sheets.hasByName(name) and wanted:
-            whole, boxes = bounds(doc.Sheets.getByName(name), wanted)
-            grid = whole.getFormulaArray()
-            out[name] = [_slice(grid, box) for box in boxes]
+    boxes: one query each, not every formula's text."""
+    out = []
+    for box in boxes:
+        found = box_range(doc, name, box).queryContentCells(FORMULA)
+        out += [[a.StartRow, a.StartColumn, a.EndRow, a.EndColumn] for a in found.getRangeAddresses()]
     return out
+
+
+def formulas_of(doc, boxes):
+    """sheet -> the rows of each of its boxes' formulas ('' where none)."""
+    return {name: [[list(row) for row in box_range(doc, name, box).getFormulaArray()] for box in wanted]
+            for name, wanted in boxes.items() if doc.Sheets.hasByName(name)}
 
 
 def cell(doc, ref):
@@ -201,7 +183,7 @@ class Open:
         self.doc, self.area = doc, area
         doc.enableAutomaticCalculation(False)
         text = formulas_of(doc, formulas)
-        where = {name: formula_cells(doc, name, spans) for name, spans in area.items()
+        where = {name: formula_cells(doc, name, boxes) for name, boxes in area.items()
                  if doc.Sheets.hasByName(name)}
         doc.calculateAll()
         return {"formulas": text, "formula_cells": where, "values": read(doc, area)}
