@@ -208,3 +208,85 @@ def spring(u: float, L0: float, S: float, N: int) -> Spring:
     y[N + 3] = 0.95 * L0
     y[N + 4] = L0
     return Spring(u, L0, S, N, Ls, Sy, theta, float(Sx), x, y)
+
+
+# -- marching methods (issue 15): each a row-to-row recurrence a student can write ---------------
+
+BLOWN_UP = 1e100
+"""|u| or |v| beyond this ends a method's march (NaN from there on, the sheet's #N/A): explicit
+Euler grows by √(1 + (ωΔt)²) a step and would overflow to an error in a 501-row table."""
+
+
+@dataclass(frozen=True)
+class March:
+    """One method's table: u, v and the energy ½mv² + ½ku² at each row, NaN once it blew up;
+    for RK4 also its four stages' accelerations (k1…k4 of v; those of u are v-values)."""
+
+    u: np.ndarray
+    v: np.ndarray
+    energy: np.ndarray
+    stages: tuple[np.ndarray, ...] = ()
+
+
+def _acceleration(m, c, k, u, v):
+    """a = −(c·v + k·u)/m, eq. 4 solved for u″."""
+    return -(c * v + k * u) / m
+
+
+def _march(u0, v0, rows, step) -> tuple[np.ndarray, np.ndarray, list]:
+    """Fill the rows as the sheet fills down, each from the row above; a row's stages (RK4's)
+    are its own, the last row's included."""
+    u, v = np.full(rows, np.nan), np.full(rows, np.nan)
+    u[0], v[0] = u0, v0
+    stages = []
+    for n in range(rows):
+        if not (abs(u[n]) <= BLOWN_UP and abs(v[n]) <= BLOWN_UP):
+            break
+        u_next, v_next, ks = step(u[n], v[n])
+        stages.append(ks)
+        if n + 1 < rows:
+            u[n + 1], v[n + 1] = u_next, v_next
+    return u, v, stages
+
+
+def _table(m, k, u, v, stages=()) -> March:
+    with np.errstate(over="ignore", invalid="ignore"):
+        energy = 0.5 * m * v * v + 0.5 * k * u * u
+    return March(u, v, energy, stages)
+
+
+def euler(m, c, k, u0, v0, dt, rows) -> March:
+    """Explicit Euler: u₊ = u + Δt·v, v₊ = v + Δt·a(u, v), both from the row above."""
+    def step(u, v):
+        return u + dt * v, v + dt * _acceleration(m, c, k, u, v), ()
+    u, v, _ = _march(u0, v0, rows, step)
+    return _table(m, k, u, v)
+
+
+def euler_cromer(m, c, k, u0, v0, dt, rows) -> March:
+    """Semi-implicit Euler (Euler–Cromer): v₊ = v + Δt·a(u, v) first, then u₊ = u + Δt·v₊."""
+    def step(u, v):
+        v_next = v + dt * _acceleration(m, c, k, u, v)
+        return u + dt * v_next, v_next, ()
+    u, v, _ = _march(u0, v0, rows, step)
+    return _table(m, k, u, v)
+
+
+def rk4(m, c, k, u0, v0, dt, rows) -> March:
+    """Classical Runge–Kutta: four stages a row, k1…k4 (u's stages are v-values, v's the
+    accelerations), then u₊ = u + Δt/6·(k1u + 2k2u + 2k3u + k4u) and likewise v₊."""
+    h = dt / 2
+
+    def step(u, v):
+        k1u, k1v = v, _acceleration(m, c, k, u, v)
+        k2u, k2v = v + h * k1v, _acceleration(m, c, k, u + h * k1u, v + h * k1v)
+        k3u, k3v = v + h * k2v, _acceleration(m, c, k, u + h * k2u, v + h * k2v)
+        k4u, k4v = v + dt * k3v, _acceleration(m, c, k, u + dt * k3u, v + dt * k3v)
+        return (u + dt / 6 * (k1u + 2 * k2u + 2 * k3u + k4u),
+                v + dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v), (k1v, k2v, k3v, k4v))
+
+    u, v, stages = _march(u0, v0, rows, step)
+    ks = np.full((4, rows), np.nan)
+    for n, row in enumerate(stages):
+        ks[:, n] = row
+    return _table(m, k, u, v, tuple(ks))
