@@ -24,12 +24,14 @@ from . import exercise
 from .classset import _cell, file_name
 from .grading import Graded, Student, Unchecked
 from .output import write_atomic
+from .texts import TEXT
 
 FORMATS = ("plain", "moodle", "canvas")
 NAME_WIDTH = 24  # terminal columns of a name (or an id) in the table
 FEEDBACK_CUT = 500  # characters of the one-line feedback in a Moodle gradebook
 TEXT_CUT = 300  # characters of one stranger's text (a reason, a flag) in a feedback text
 PASSED, FAILED, MISSING = "✓", "✗", "·"
+SAY = TEXT["feedback"]  # the feedback's sentences, templates/lang/en.toml
 CANVAS_IDENTITY = ("Student", "ID", "SIS User ID", "SIS Login ID", "Section")
 POINTS_POSSIBLE = "    Points Possible"  # as Canvas's own export spells it, leading spaces included
 
@@ -134,26 +136,26 @@ def feedback_text(g: Graded) -> str:
     its first wrong cell and the likely mistake, each right task, and what is wrong with the
     file's identity; stranger's text made printable, so it can be mailed or printed as is."""
     name = _plain(g.student.name, 100) if g.student else ""
-    lines = [f"Hello {name}," if name else "Hello,", ""]
+    lines = [SAY["hello"].format(name=name) if name else SAY["hello_unnamed"], ""]
     file = _plain(g.file.name, 100)
     if g.max_score:
-        tasks = "task" if g.max_score == 1 else "tasks"
-        lines.append(f"Your workbook {file} was checked: {g.score} of {g.max_score} {tasks} right.")
+        lines.append(SAY["checked_one" if g.max_score == 1 else "checked"].format(
+            file=file, score=g.score, max=g.max_score))
     else:
-        lines.append(f"Your workbook {file} was checked, but none of the exercise's tasks was found in it.")
+        lines.append(SAY["none_found"].format(file=file))
     wrong = [t for t in g.tasks if not t.passed]
     right = [t for t in g.tasks if t.passed]
     if wrong:
-        lines += ["", "To look at again:"]
+        lines += ["", SAY["again"]]
         for t in wrong:
             cell, why = _plain(t.cell or "", 60), _plain(t.why, TEXT_CUT)
-            where = f"the first wrong cell is {cell}" if cell else "it is not right yet"
+            where = SAY["first_wrong"].format(cell=cell) if cell else SAY["not_yet"]
             lines.append(f"- {_title(t.task)}: {where}" + (f": {why}" if why else "") + ".")
     if right:
-        lines += ["", "Right:"]
-        lines += [f"- {_title(t.task)}: right." for t in right]
+        lines += ["", SAY["right_heading"]]
+        lines += [f"- {_title(t.task)}: {SAY['right']}." for t in right]
     if g.flags:
-        lines += ["", "About the file itself:"]
+        lines += ["", SAY["identity"]]
         lines += [f"- {_plain(f, TEXT_CUT)}" for f in g.flags]
     return "\n".join(lines) + "\n"
 
@@ -273,7 +275,7 @@ def summary(g: Graded) -> str:
         if not t.passed:
             detail = ": ".join(x for x in (_plain(t.cell or "", 60), _plain(t.why, TEXT_CUT)) if x)
             wrong.append(f"{_plain(t.task, 60)} ({detail})" if detail else _plain(t.task, 60))
-    text = f"{g.score}/{g.max_score}: " + (", ".join(wrong) if wrong else "all tasks right")
+    text = f"{g.score}/{g.max_score}: " + (", ".join(wrong) if wrong else SAY["all_right"])
     if g.flags:
         text += "; " + "; ".join(_plain(f, TEXT_CUT) for f in g.flags)
     return _plain(text, FEEDBACK_CUT)

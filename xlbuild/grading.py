@@ -19,6 +19,7 @@ from .exercise import BY_NAME, TASKS, Task
 from .layout import SHEETS
 from .params import ParameterError, Params, check
 from .sheets import tasks as tasks_sheet
+from .texts import TEXT
 
 
 @dataclass(frozen=True)
@@ -212,8 +213,8 @@ def expected(inputs: Inputs) -> Expected:
 # the tasks whose cells read another task's (for its own cells, every task reads the inputs)
 READS = {"U": ("OMEGA_ALPHA", "TIME"), "V": ("OMEGA_ALPHA", "TIME"), "SPRING": ("TIME", "U"),
          "ANIMATION": ("TIME", "U", "V"), "PROJECTION": ("TIME", "U", "V", "ROTATION")}
-ONLY_OWN = ("right for the file's own inputs only: it does not follow the parameters (a typed "
-            "number, or a parameter left out)")
+WHY = TEXT["grading"]  # the words of each verdict, templates/lang/en.toml
+ONLY_OWN = WHY["own_only"]
 
 
 def formula_problem(task: Task, book, want: Expected) -> TaskResult | None:
@@ -225,7 +226,7 @@ def formula_problem(task: Task, book, want: Expected) -> TaskResult | None:
             if (r, c) in want.formulas[sheet] and not book.is_formula(sheet, r, c):
                 empty = book.values.get(sheet, {}).get((r, c)) in ("", None)
                 return TaskResult(task.name, False, f"{sheet}!{cell(r, c)}",
-                                  "is empty" if empty else "holds a typed value, not a formula")
+                                  WHY["empty"] if empty else WHY["typed"])
     drift = _drift(book.formulas, blocks)
     return TaskResult(task.name, False, *drift) if drift else None
 
@@ -281,17 +282,16 @@ def _first_wrong(rows, want: list, places: list[tuple[int, int]]) -> tuple[int, 
     for (r, c), w in zip(places, want):
         g = _at(rows, r, c)
         if isinstance(g, office.CellError) and g != w:
-            return r, c, f"shows {g}" + (" (an error)" if g != "#N/A" else "")
+            return r, c, WHY["gap" if g == "#N/A" else "error"].format(error=g)
         wn, gn = _number(w), _number(g)
         if wn is None:
             if g != w and not (w in ("", None) and g in ("", None)):
-                return r, c, "shows a value where the formula should give " + (
-                    "#N/A (the curve's gap)" if w == "#N/A" else "a text")
+                return r, c, WHY["want_gap" if w == "#N/A" else "want_text"]
             continue
         if gn is None:
-            return r, c, "is not a number"
+            return r, c, WHY["not_number"]
         if abs(gn - wn) > tol:
-            return r, c, "its value is not what the task's formula gives"
+            return r, c, WHY["wrong"]
     return None
 
 
@@ -315,9 +315,8 @@ def _drift(formulas, blocks) -> tuple[str, str] | None:
                 above, here = rc(x["col"] + x["row"]), rc(y["col"] + y["row"])
                 own = not x["sheet"] or x["sheet"].strip("$'.!") == sheet
                 if own and (sheet, above) in parameters and here != above:
-                    return (f"{sheet}!{cell(r1, c1)}",
-                            f"reads {cell(*here)} where the row above reads {cell(*above)}: the "
-                            f"reference moves on fill-down; write {x['col']}${x['row']} (with $)")
+                    return (f"{sheet}!{cell(r1, c1)}", WHY["drift"].format(
+                        here=cell(*here), above=cell(*above), fixed=f"{x['col']}${x['row']}"))
     return None
 
 
@@ -376,11 +375,11 @@ def identify(packages, manifest: list[dict[str, str]] | None) -> Identified:
         sid = pkg.properties.get("xlbuild.student_id", "").strip()
         named = by_file.get(pkg.path.name.casefold())
         if sid and named and named["id"] != sid:
-            flags.append(f"its name is {_shown(named['id'])}'s file, but it was prepared for {_shown(sid)}")
+            flags.append(WHY["other_file"].format(named=_shown(named["id"]), student=_shown(sid)))
         if not sid and named:
             sid = named["id"]
         if sid and manifest is not None and sid not in by_id:
-            flags.append(f"prepared for {_shown(sid)}, who is not in the manifest")
+            flags.append(WHY["not_in_manifest"].format(student=_shown(sid)))
         row = by_id.get(sid, {})
         name = row.get("name") or pkg.properties.get("xlbuild.student_name", "")
         student = Student(sid, name, row.get("email", ""), dict(row)) if sid else None
@@ -392,7 +391,7 @@ def identify(packages, manifest: list[dict[str, str]] | None) -> Identified:
     for paths in seen.values():
         for path in paths if len(paths) > 1 else ():
             others = ", ".join(p.name for p in paths if p != path)
-            out[path][1].append(f"the same student as {_shown(others)}")
+            out[path][1].append(WHY["twice"].format(others=_shown(others)))
     return {path: (student, tuple(flags)) for path, (student, flags) in out.items()}
 
 
