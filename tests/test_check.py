@@ -135,6 +135,14 @@ def test_the_feedback_names_the_likely_mistake(graded):
     typed = _failed(g["t: typed as numbers"])["TIME"]
     assert "typed value" in typed.why
     assert "typed value" in _failed(g["ω typed as a number"])["OMEGA_ALPHA"].why
+    # each mistake the test made, named in the words of what it is
+    for mistake, task, words in (("u: e^(+αt), a sign error in the exponent", "U", "e^(+αt)"),
+                                 ("u: the sin term's coefficient missing", "U", "no coefficient"),
+                                 ("u: the sin term's coefficient not divided by ω", "U", "not divided by ω"),
+                                 ("ω taken as √(k/m)", "OMEGA_ALPHA", "√(k/m)"),
+                                 ("v: u shifted by a row", "V", "u of the next row")):
+        why = _failed(g[mistake])[task].why
+        assert words in why, (mistake, why)
 
 
 def test_a_formula_right_only_for_the_files_own_inputs_fails_on_the_checkers(graded):

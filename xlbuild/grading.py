@@ -192,6 +192,7 @@ class Expected:
 
     values: dict[str, dict[tuple[int, int], object]]
     formulas: dict[str, set[tuple[int, int]]]
+    inputs: Inputs
 
 
 def expected(inputs: Inputs) -> Expected:
@@ -207,7 +208,7 @@ def expected(inputs: Inputs) -> Expected:
                 grid[r0 + i, c0 + j] = v.item() if hasattr(v, "item") else v
                 made.add((r0 + i, c0 + j))
         values[sheet.name], formulas[sheet.name] = grid, made
-    return Expected(values, formulas)
+    return Expected(values, formulas, inputs)
 
 
 # the tasks whose cells read another task's (for its own cells, every task reads the inputs)
@@ -238,8 +239,56 @@ def judge(task: Task, got: dict[str, list[list]], want: Expected) -> TaskResult:
         wrong = _first_wrong(got.get(sheet, {}), [want.values[sheet].get(p) for p in spots], spots)
         if wrong is not None:
             r, c, why = wrong
-            return TaskResult(task.name, False, f"{sheet}!{cell(r, c)}", why)
+            return TaskResult(task.name, False, f"{sheet}!{cell(r, c)}",
+                              likely(task.name, got.get(sheet, {}), spots, want.inputs) or why)
     return TaskResult(task.name, True)
+
+
+def likely(task: str, got: dict, spots: list[tuple[int, int]], inputs: Inputs) -> str | None:
+    """The mistake of the catalogue the wrong values match, in plain words, if one does: each
+    mistake's own values computed from the same inputs (under-damped motion only)."""
+    p = inputs.params
+    if model.regime(p.m, p.c, p.k) != model.UNDER:
+        return None
+    values = [_number(got.get(spot)) for spot in spots]
+    if values and values[-1] is None and len(values) > 2:  # a last row reading past the table
+        values = values[:-1]
+    if any(v is None for v in values):
+        return None
+    mine = np.array(values)
+    for name, theirs in _mistakes(task, p, spots, len(mine)):
+        theirs = np.asarray(theirs, dtype=float)[:len(mine)]
+        if theirs.shape != mine.shape:
+            continue
+        upto = len(mine) - 1 if len(mine) > 2 else len(mine)  # a shift's last row reads past the table
+        scale = max(float(np.max(np.abs(theirs[:upto]))), 1e-300)
+        if np.max(np.abs(mine[:upto] - theirs[:upto])) <= 1e-6 * scale:
+            return WHY[name]
+    return None
+
+
+def _mistakes(task: str, p: Params, spots: list[tuple[int, int]], n: int):
+    """(text key, the values a mistake gives) for the task's catalogue mistakes, on `spots`."""
+    w, a = model.omega(p.m, p.c, p.k), model.alpha(p.m, p.c)
+    if task == "OMEGA_ALPHA":
+        if spots == [rc(MS.cells["omega"])]:
+            yield "likely_omega0", [math.sqrt(p.k / p.m)]
+        if spots == [rc(MS.cells["alpha"])]:
+            yield "likely_alpha", [p.c / p.m]
+        return
+    if task not in ("U", "V"):
+        return
+    t = model.times(p.dt, MS.tables["table"].rows)[:n]
+    cos, sin = np.cos(w * t), np.sin(w * t)
+    if task == "U":
+        coefficient = (p.u0 * a + p.v0) / w
+        yield "likely_sign", (p.u0 * cos + coefficient * sin) * np.exp(a * t)
+        yield "likely_coefficient", (p.u0 * cos + sin) * np.exp(-a * t)
+        yield "likely_not_divided", (p.u0 * cos + coefficient * w * sin) * np.exp(-a * t)
+    else:
+        u, _ = model.motion(p.m, p.c, p.k, p.u0, p.v0, model.times(p.dt, n + 1))
+        yield "likely_shifted", u[1:]
+        yield "likely_u", u[:-1]
 
 
 def judge_inputs(book, want: Expected, values, writes: dict, failed: frozenset[str] = frozenset(),
