@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import model, variants
+from . import model, output, variants
 from .address import col_name
 from .layout import MASS_SPRING
 from .params import ParameterError, Params, shown
@@ -197,7 +197,7 @@ def write(order: Order, folder: str | os.PathLike, progress: Callable[[], None] 
     chosen = plan(order)
     tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}.xlbuild-", dir=final.parent))
     try:
-        os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp's 0o700, widened as a new folder would be
+        os.chmod(tmp, 0o777 & ~output.umask())  # mkdtemp's 0o700, widened as a new folder would be
         jobs = [Job(v.params, v.student.id, v.student.name, order.seed, order.tasks, order.macros,
                     os.fspath(tmp / v.file)) for v in chosen]
         sums = _run(jobs, progress, workers)
@@ -289,12 +289,6 @@ def _swap(tmp: Path, final: Path) -> None:
         shutil.rmtree(old, ignore_errors=True)
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
 # -- manifest and key -------------------------------------------------------------------------
 
 INPUT_COLUMNS = ("m", "c", "k", "u0", "v0", "dt")
@@ -355,7 +349,7 @@ def _sig(x: float) -> str:
 FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
 
 
-def _cell(text: str) -> str:
+def csv_cell(text: str) -> str:
     """A roster text made safe for a spreadsheet that opens the CSV: one that would start a
     formula ('=HYPERLINK(…)', a name a student typed) gets a leading apostrophe; numbers stay."""
     if text.startswith(FORMULA_START):
@@ -374,8 +368,8 @@ def _write_csv(path: Path, header: list[str], rows: list[list[str]]) -> None:
     """UTF-8 with a BOM (Excel then reads the accents), comma-separated, CRLF rows."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\r\n")
-    w.writerow([_cell(h) for h in header])
-    w.writerows([[_cell(v) for v in row] for row in rows])
+    w.writerow([csv_cell(h) for h in header])
+    w.writerows([[csv_cell(v) for v in row] for row in rows])
     path.write_bytes(buf.getvalue().encode("utf-8-sig"))
 
 

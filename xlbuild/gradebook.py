@@ -16,12 +16,11 @@ import json
 import math
 import numbers
 import os
-import tempfile
 import unicodedata
 from pathlib import Path
 
 from . import exercise
-from .classset import _cell, file_name
+from .classset import csv_cell, file_name
 from .grading import Graded, Student, Unchecked
 from .output import write_atomic
 from .texts import TEXT
@@ -192,27 +191,11 @@ def _free(name: str, taken: set[str]) -> str:
 
 
 def _write_in(folder: Path, name: str, data: bytes) -> Path:
-    """Write `data` as `folder`/`name` atomically without following a symlink of that name
-    (os.replace replaces the link itself): a planted link cannot send the text elsewhere."""
+    """Write `data` as `folder`/`name` atomically without following a symlink of that name:
+    a planted link cannot send the text elsewhere."""
     if Path(name).name != name or name in (".", ".."):  # file_name's rule makes this impossible
         raise ValueError(f"not a file name: {name!r}")
-    fd, tmp = tempfile.mkstemp(prefix=".xlbuild-", suffix=".tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, folder / name)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return folder / name
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
+    return write_atomic(folder / name, data, follow=False)
 
 
 # -- the gradebook ----------------------------------------------------------------------------
@@ -322,8 +305,8 @@ def _write_csv(path: str | os.PathLike, header: list[str], rows: list[list[str]]
     (a name with an escape sequence or a line break is a stranger's); written atomically."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\r\n")
-    w.writerow([_cell(_printable(h)) for h in header])
-    w.writerows([[_cell(_printable(v)) for v in row] for row in rows])
+    w.writerow([csv_cell(_printable(h)) for h in header])
+    w.writerows([[csv_cell(_printable(v)) for v in row] for row in rows])
     write_atomic(path, buf.getvalue().encode("utf-8-sig"))
 
 

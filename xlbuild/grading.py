@@ -17,7 +17,7 @@ from . import model, office, sliders, untrusted
 from .address import cell, col_index, rc
 from .exercise import BY_NAME, TASKS, Task
 from .layout import SHEETS
-from .params import ParameterError, Params, check
+from .params import ParameterError, Params, check, printable
 from .sheets import tasks as tasks_sheet
 from .texts import TEXT
 
@@ -424,11 +424,11 @@ def identify(packages, manifest: list[dict[str, str]] | None) -> Identified:
         sid = pkg.properties.get("xlbuild.student_id", "").strip()
         named = by_file.get(pkg.path.name.casefold())
         if sid and named and named["id"] != sid:
-            flags.append(WHY["other_file"].format(named=_shown(named["id"]), student=_shown(sid)))
+            flags.append(WHY["other_file"].format(named=printable(named["id"]), student=printable(sid)))
         if not sid and named:
             sid = named["id"]
         if sid and manifest is not None and sid not in by_id:
-            flags.append(WHY["not_in_manifest"].format(student=_shown(sid)))
+            flags.append(WHY["not_in_manifest"].format(student=printable(sid)))
         row = by_id.get(sid, {})
         name = row.get("name") or pkg.properties.get("xlbuild.student_name", "")
         student = Student(sid, name, row.get("email", ""), dict(row)) if sid else None
@@ -440,7 +440,7 @@ def identify(packages, manifest: list[dict[str, str]] | None) -> Identified:
     for paths in seen.values():
         for path in paths if len(paths) > 1 else ():
             others = ", ".join(p.name for p in paths if p != path)
-            out[path][1].append(WHY["twice"].format(others=_shown(others)))
+            out[path][1].append(WHY["twice"].format(others=printable(others)))
     return {path: (student, tuple(flags)) for path, (student, flags) in out.items()}
 
 
@@ -486,9 +486,3 @@ def grade_files(paths, manifest: list[dict[str, str]] | None = None,
             if progress:
                 progress()
     return graded, sorted(unchecked, key=lambda u: str(u.file))
-
-
-def _shown(text: str, width: int = 40) -> str:
-    """A stranger's text in a message: printable, cut."""
-    text = "".join(c if c.isprintable() else "?" for c in text)
-    return text if len(text) <= width else text[:width - 1] + "…"

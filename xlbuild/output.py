@@ -55,15 +55,16 @@ def check(path: str, macros: bool = False) -> Path:
     return Path(path)
 
 
-def write_atomic(path: str | os.PathLike, data: bytes) -> Path:
-    """Write `data` to `path` (through a symlink) via a temporary file in the same folder and
-    os.replace: the file appears only complete, and an old one survives any failure."""
-    real = target(path)
+def write_atomic(path: str | os.PathLike, data: bytes, follow: bool = True) -> Path:
+    """Write `data` to `path` (through a symlink; with `follow` False replacing the link itself,
+    so a link planted in a folder cannot send the data elsewhere) via a temporary file in the
+    same folder and os.replace: the file appears only complete, an old one survives any failure."""
+    real = target(path) if follow else Path(path)
     fd, tmp = tempfile.mkstemp(prefix=".xlbuild-", suffix=".tmp", dir=real.parent)
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp's 0o600, widened as a new file would be
+        os.chmod(tmp, 0o666 & ~umask())  # mkstemp's 0o600, widened as a new file would be
         os.replace(tmp, real)
     except BaseException:
         if os.path.exists(tmp):
@@ -72,7 +73,8 @@ def write_atomic(path: str | os.PathLike, data: bytes) -> Path:
     return real
 
 
-def _umask() -> int:
+def umask() -> int:
+    """The process's umask (reading it means setting it: set back at once)."""
     mask = os.umask(0)
     os.umask(mask)
     return mask

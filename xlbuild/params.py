@@ -114,6 +114,13 @@ def shown(value: object, limit: int = 40) -> str:
     return repr(cut(value if isinstance(value, str) else repr(value), limit))
 
 
+def printable(text: str, width: int = 40) -> str:
+    """A stranger's text (a roster's, a returned file's) for a message: control characters as
+    '?', at most `width` characters."""
+    text = "".join(c if c.isprintable() else "?" for c in text)
+    return text if len(text) <= width else text[:width - 1] + "…"
+
+
 def cut(text: str, limit: int = 40) -> str:
     """`text`, or its first `limit` - 3 characters and '...' if it is longer than `limit`."""
     return text if len(text) <= limit else text[:limit - 3] + "..."

@@ -14,6 +14,8 @@ import io
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .params import printable
+
 MAX_BYTES = 10_000_000  # a roster of 300 students is ~30 kB; refuse anything absurd
 MAX_ID = 100  # characters: an id goes into file names and document properties whole
 
@@ -84,7 +86,7 @@ def parse(text: str, source: str = "roster") -> Roster:
     kind = next((k for k, need in KINDS if all(n in folded for n in need)), None)
     if kind is None:
         raise RosterError(f"{source} row 1: no id column: a roster needs 'id' (or Moodle's "
-                          f"'ID number', Canvas's 'ID'); the header is {_cut(','.join(header))!r}")
+                          f"'ID number', Canvas's 'ID'); the header is {printable(','.join(header))!r}")
     col = {h: i for i, h in reversed(list(enumerate(folded)))}  # the first of a repeated name
     students, seen, ids = [], {}, set()
     for n, row in enumerate(rows[1:], start=2):
@@ -98,12 +100,13 @@ def parse(text: str, source: str = "roster") -> Roster:
         if not student.id:
             raise RosterError(f"{source} row {n}: empty id ({_id_column(kind)})")
         if len(student.id) > MAX_ID:
-            raise RosterError(f"{source} row {n}: id {_cut(student.id)!r} is longer than {MAX_ID} characters")
+            raise RosterError(f"{source} row {n}: id {printable(student.id)!r} is longer than {MAX_ID} "
+                              "characters")
         if not student.id.isprintable():
-            raise RosterError(f"{source} row {n}: id {_cut(student.id)!r} holds a control character")
+            raise RosterError(f"{source} row {n}: id {printable(student.id)!r} holds a control character")
         folded = student.id.casefold()
         if folded in seen:
-            raise RosterError(f"{source} row {n}: id {_cut(student.id)!r} is on row {seen[folded]} too"
+            raise RosterError(f"{source} row {n}: id {printable(student.id)!r} is on row {seen[folded]} too"
                               + ("" if student.id in ids else " (ids differ only in case: on Windows "
                                  "and macOS their files would be one)"))
         seen[folded], ids = n, ids | {student.id}
@@ -129,9 +132,3 @@ def _student(kind: str, get, row: int, columns: dict[str, str]) -> Student:
 
 def _id_column(kind: str) -> str:
     return {"canvas": "ID", "moodle": "ID number"}.get(kind, "id")
-
-
-def _cut(text: str, width: int = 40) -> str:
-    """A stranger's text for a message: printable, at most `width` characters."""
-    text = "".join(c if c.isprintable() else "?" for c in text)
-    return text if len(text) <= width else text[:width - 1] + "…"
