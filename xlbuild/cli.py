@@ -355,23 +355,25 @@ def check_main(argv: list[str]) -> int:
                 raise ParameterError(f"{option}: cannot write {shown(target)}: its folder does not exist")
     except ParameterError as e:
         return _fail(str(e))
-    bar = None
+    bars = []
+
+    def start(total: int):
+        bars.append(_progress(total))
+        return bars[-1].update if bars[-1] else None
+
     try:
-        files = len(_spreadsheets(args.paths))
-        bar = _progress(files)
-        graded, unchecked = grading.grade_files([Path(x) for x in args.paths], manifest, timeout,
-                                                bar.update if bar else None)
+        graded, unchecked = grading.grade_files([Path(x) for x in args.paths], manifest, timeout, start)
     except office.OfficeError as e:
         print(f"xlbuild: error: {e}", file=sys.stderr)
         return EXIT_UNCHECKED
     finally:
-        if bar:
+        for bar in filter(None, bars):
             bar.close()
     tasks = tuple(t.name for t in _all_tasks())
     print(gradebook.table(graded, unchecked, tasks), end="")
     try:
         if args.grades:
-            rows, left_out = gradebook.write_grades(Path(args.grades), args.format, graded, args.assignment)
+            _, left_out = gradebook.write_grades(Path(args.grades), args.format, graded, args.assignment)
             for path in left_out:
                 print(f"xlbuild: note: {path.name} is not in {args.grades}: its student is not known",
                       file=sys.stderr)
@@ -382,12 +384,6 @@ def check_main(argv: list[str]) -> int:
     except OSError as e:
         return _fail(f"cannot write: {e.strerror or e}")
     return EXIT_UNCHECKED if unchecked else 0
-
-
-def _spreadsheets(paths: list[str]) -> list[Path]:
-    from . import untrusted
-
-    return untrusted.find([Path(x) for x in paths])[0]  # for the progress bar's length
 
 
 def _all_tasks():

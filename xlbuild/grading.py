@@ -128,10 +128,6 @@ def _cells(span: str) -> list[tuple[int, int]]:
     return [(r, c) for r in range(r0, r1 + 1) for c in range(c0, c1 + 1)]
 
 
-def _at(grid: dict, r: int, c: int):
-    return grid.get((r, c))
-
-
 def _number(x) -> float | None:
     return float(x) if isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x) else None
 
@@ -151,7 +147,7 @@ def file_inputs(values: dict[str, list[list]]) -> Inputs | str:
     got = {}
     for lay, rows, names in ((MS, ms, INPUTS), (TS, ts, (*ANGLES, "scale"))):
         for name in names:
-            x = _number(_at(rows, *rc(lay.cells[name])))
+            x = _number(rows.get(rc(lay.cells[name])))
             if x is None:
                 return f"layout not recognised: {lay.name}!{lay.cells[name]} ({name}) is not a number"
             got[name] = x
@@ -160,7 +156,7 @@ def file_inputs(values: dict[str, list[list]]) -> Inputs | str:
         params = Params(**{n: check(n, v) for n, v in got.items()})
     except ParameterError as e:
         return f"inputs outside xlbuild's ranges: {e}"
-    row = _number(_at(ms, *rc(TIME_HELPER)))
+    row = _number(ms.get(rc(TIME_HELPER)))
     rows = MS.tables["table"].rows
     return Inputs(params, rows - 1 if row is None else min(max(int(round(row)), 0), rows - 1))
 
@@ -291,13 +287,13 @@ def _mistakes(task: str, p: Params, spots: list[tuple[int, int]], n: int):
         yield "likely_u", u[:-1]
 
 
-def judge_inputs(book, want: Expected, values, writes: dict, failed: frozenset[str] = frozenset(),
+def judge_inputs(book, want: Expected, values, failed: frozenset[str] = frozenset(),
                  isolate: bool = True) -> dict[str, TaskResult]:
-    """Every task for one set of inputs (`writes`, already in `values`). A task whose cells
-    read a failed task's is judged on a recalculation with that task's cells overwritten by
-    xlbuild's values, so each mistake costs its own task only (`failed`: tasks already failed
-    by their formulas, whose values are not trusted either); without `isolate`, such a task
-    is left out."""
+    """Every task for one set of inputs (already written into the book; `values` its values). A
+    task whose cells read a failed task's is judged on a recalculation with that task's cells
+    overwritten by xlbuild's values, so each mistake costs its own task only (`failed`: tasks
+    already failed by their formulas, whose values are not trusted either); without `isolate`,
+    such a task is left out."""
     judged: dict[str, TaskResult] = {}
     forced: set[str] = set()
     while len(judged) < len(TASKS):
@@ -313,8 +309,8 @@ def judge_inputs(book, want: Expected, values, writes: dict, failed: frozenset[s
             break
         forced |= more
         blocks = {f"{sheet}!{span}": _block(want, sheet, span)
-                  for name in sorted(forced) for sheet, span in places(BY_NAME[name])}
-        values = book.recalculate({**writes, **blocks})
+                  for name in sorted(more) for sheet, span in places(BY_NAME[name])}
+        values = book.recalculate(blocks)  # what was written before stays
     return judged
 
 
@@ -329,7 +325,7 @@ def _first_wrong(rows, want: list, places: list[tuple[int, int]]) -> tuple[int, 
     numbers = [abs(w) for w in want if _number(w) is not None]
     tol = RTOL * max(numbers, default=0.0) + ATOL
     for (r, c), w in zip(places, want):
-        g = _at(rows, r, c)
+        g = rows.get((r, c))
         if isinstance(g, office.CellError) and g != w:
             return r, c, WHY["gap" if g == "#N/A" else "error"].format(error=g)
         wn, gn = _number(w), _number(g)
@@ -344,6 +340,7 @@ def _first_wrong(rows, want: list, places: list[tuple[int, int]]) -> tuple[int, 
     return None
 
 
+PARAMETER_CELLS = {(lay.name, rc(a)) for lay in (MS, TS) for a in lay.cells.values()}
 DRIFT_ROWS = 6  # a reference that moves on fill-down moves from the fill's first row on
 
 
@@ -351,19 +348,18 @@ def _drift(formulas, blocks) -> tuple[str, str] | None:
     """The first row filled down from the row above (the same formula in R1C1 form) whose
     formula reads a parameter cell one row on: a relative reference where an absolute one (with
     $) was meant. As (cell, words). Looks at the first rows of each column of a block."""
-    parameters = {(lay.name, rc(a)) for lay in (MS, TS) for a in lay.cells.values()}
     for sheet, span in blocks:
         spots = _cells(span)
         for (r0, c0), (r1, c1) in zip(spots, spots[1:]):
             if c0 != c1 or r1 - rc(span.partition(":")[0])[0] > DRIFT_ROWS:
                 continue
-            a, b = (_at(formulas.get(sheet, {}), r, c0) or "" for r in (r0, r1))
+            a, b = (formulas.get(sheet, {}).get((r, c0)) or "" for r in (r0, r1))
             if not a.startswith("=") or _r1c1(a, r0, c0) != _r1c1(b, r1, c1):
                 continue
             for x, y in zip(REF.finditer(a), REF.finditer(b)):
                 above, here = rc(x["col"] + x["row"]), rc(y["col"] + y["row"])
                 own = not x["sheet"] or x["sheet"].strip("$'.!") == sheet
-                if own and (sheet, above) in parameters and here != above:
+                if own and (sheet, above) in PARAMETER_CELLS and here != above:
                     return (f"{sheet}!{cell(r1, c1)}", WHY["drift"].format(
                         here=cell(*here), above=cell(*above), fixed=f"{x['col']}${x['row']}"))
     return None
@@ -395,9 +391,9 @@ def grade_book(book, tasks: tuple[Task, ...]) -> tuple[TaskResult, ...] | str:
     want = expected(first)
     results = {t.name: formula_problem(t, book, want) for t in TASKS}
     failed = frozenset(name for name, r in results.items() if r is not None)
-    own = judge_inputs(book, want, book.values, {}, failed, isolate=False)
+    own = judge_inputs(book, want, book.values, failed, isolate=False)
     theirs = expected(second)
-    other = judge_inputs(book, theirs, again(), cells, failed)
+    other = judge_inputs(book, theirs, again(), failed)
     for name in results:
         if results[name] is None:
             mine = own.get(name)
@@ -457,11 +453,15 @@ def assigned(student: Student | None, manifest) -> tuple[Task, ...]:
 def grade_files(paths, manifest: list[dict[str, str]] | None = None,
                 timeout: float = office.TIMEOUT_S, progress=None) -> tuple[list[Graded], list[Unchecked]]:
     """Grade every spreadsheet of `paths` (files or folders) in one LibreOffice session: each
-    inspected by the gate first (xlbuild/untrusted.py), only the bytes it passed opened."""
+    inspected by the gate first (xlbuild/untrusted.py), only the bytes it passed opened.
+    `progress`, if given, is called once with the number of files found and returns what to
+    call after each file (or None)."""
     files, refused = untrusted.find(paths)
+    tick = progress(len(files)) if progress else None
     unchecked = [Unchecked(r.path, r.reason) for r in refused]
     packages = []
     graded = []
+    spans, texts = area(), formula_area()  # the same for every file
     with office.Calculator(timeout) as calc:
         if files:
             calc.start()  # soffice starts (~1 s) while the gate reads the files
@@ -475,7 +475,7 @@ def grade_files(paths, manifest: list[dict[str, str]] | None = None,
         for pkg in packages:
             student, flags = who[pkg.path]
             try:
-                with calc.open(pkg.path, area(), formula_area(), pkg.sha256) as book:
+                with calc.open(pkg.path, spans, texts, pkg.sha256) as book:
                     results = grade_book(book, assigned(student, manifest))
             except office.Failed as e:
                 results = str(e)
@@ -483,6 +483,6 @@ def grade_files(paths, manifest: list[dict[str, str]] | None = None,
                 unchecked.append(Unchecked(pkg.path, results))
             else:
                 graded.append(Graded(pkg.path, student, results, flags))
-            if progress:
-                progress()
+            if tick:
+                tick()
     return graded, sorted(unchecked, key=lambda u: str(u.file))

@@ -53,7 +53,7 @@ class Book:
     the values again."""
 
     calculator: Calculator
-    area: dict[str, list[str]]
+    boxes: dict[str, list[list[int]]]  # what the values are read from (_boxes of the area)
     formulas: Grid
     values: Grid
     deadline: float
@@ -72,11 +72,7 @@ class Book:
     def send(self, inputs: dict[str, float | list[list[float]]]):
         """recalculate(), started: the returned callable waits for and gives the values."""
         waiting = self.calculator._send({"set": inputs}, self.deadline)
-        return lambda: _grid(self.area, waiting()["values"])
-
-    def reopen(self) -> Grid:
-        """The file loaded again as it is (nothing written), recalculated: its values."""
-        return _grid(self.area, self.calculator._command({"reopen": True}, self.deadline)["values"])
+        return lambda: _grid(self.boxes, waiting()["values"])
 
 
 # Security settings of the private profile: macros never run (the very high level, and
@@ -157,9 +153,9 @@ class Calculator:
         deadline = time.monotonic() + self.timeout
         try:
             self._start()
-            command = {"open": str(copy), "area": _boxes(area), "formulas": _boxes(formulas)}
-            answer = self._command(command, deadline)
-            yield Book(self, area, _grid(formulas, answer["formulas"]), _grid(area, answer["values"]),
+            boxes, formula_boxes = _boxes(area), _boxes(formulas)
+            answer = self._command({"open": str(copy), "area": boxes, "formulas": formula_boxes}, deadline)
+            yield Book(self, boxes, _grid(formula_boxes, answer["formulas"]), _grid(boxes, answer["values"]),
                        deadline, {k: [tuple(b) for b in v] for k, v in answer["formula_cells"].items()})
         finally:
             copy.unlink(missing_ok=True)
@@ -291,10 +287,9 @@ def _boxes(area: dict[str, list[str]]) -> dict[str, list[list[int]]]:
     return out
 
 
-def _grid(area: dict[str, list[str]], sheets: dict[str, list]) -> Grid:
+def _grid(boxes: dict[str, list[list[int]]], sheets: dict[str, list]) -> Grid:
     """The worker's rows of each box, by sheet and (row, col)."""
     out: Grid = {}
-    boxes = _boxes(area)
     for sheet, blocks in sheets.items():
         grid = out.setdefault(sheet, {})
         for (top, left, _, _), rows in zip(boxes[sheet], blocks):

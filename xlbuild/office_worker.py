@@ -9,8 +9,6 @@ answers one JSON command per stdin line, one JSON line each:
         (BOX: [top, left, bottom, right], zero-based)  -> {"formulas": {sheet: [rows, ...]},
         "values": {sheet: [rows, ...]}, "formula_cells": {sheet: [BOX, ...]}}  or {"refused": TEXT}
     {"set": {"Sheet!C4": 5.1, "Sheet!C13:C15": [[1], [2], [3]]}}  -> {"values": ...}
-    {"reopen": true}  -> {"values": ...} (the file as loaded again)
-    {"close": true}   -> {"closed": true}
 
 A file is loaded hidden, macros never executed, links not updated, automatic calculation off;
 its formulas are read, then it is recalculated (calculateAll) and each sheet's box read in
@@ -161,13 +159,12 @@ class Open:
     """The document being checked, its area, and the answers to each command."""
 
     def __init__(self, desktop):
-        self.desktop, self.doc, self.area, self.path = desktop, None, {}, None
+        self.desktop, self.doc, self.area = desktop, None, {}
 
     def close(self):
         doc, self.doc = self.doc, None
         if doc is not None:
             doc.close(True)
-        return {"closed": True}
 
     def open(self, path, area, formulas):
         self.close()
@@ -203,13 +200,10 @@ class Open:
 
     def answer(self, command):
         if "open" in command:
-            self.path = command["open"]
             return self.open(command["open"], command["area"], command["formulas"])
-        if "reopen" in command:
-            return {"values": self.open(self.path, self.area, {})["values"]}
-        if "set" in command:
+        if "set" in command and self.doc is not None:
             return self.set(command["set"])
-        return self.close()
+        return {"error": f"unknown command {sorted(command)[:3]}"}
 
 
 def main():
