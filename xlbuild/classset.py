@@ -188,19 +188,23 @@ def _error_cells(sheets) -> list[str]:
     return out
 
 
-def write(order: Order, folder: str | os.PathLike, progress: Callable[[], None] | None = None,
+def write(order: Order, folder: str | os.PathLike,
+          progress: Callable[[int], Callable[[], None] | None] | None = None,
           workers: int | None = None) -> Written:
     """Write the class set of `order` into `folder`: the workbooks, manifest.csv and key.csv,
-    built by `workers` processes (default: one per core), `progress` called per workbook."""
+    built by `workers` processes (default: one per core). Everything is checked before the
+    first file is written; then `progress`, if given, is called with the number of workbooks
+    and returns what to call after each (or None)."""
     final = Path(os.path.realpath(folder))
     refuse_foreign(final, folder)
     chosen = plan(order)
+    tick = progress(len(chosen)) if progress else None
     tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}.xlbuild-", dir=final.parent))
     try:
         os.chmod(tmp, 0o777 & ~output.umask())  # mkdtemp's 0o700, widened as a new folder would be
         jobs = [Job(v.params, v.student.id, v.student.name, order.seed, order.tasks, order.macros,
                     os.fspath(tmp / v.file)) for v in chosen]
-        sums = _run(jobs, progress, workers)
+        sums = _run(jobs, tick, workers)
         _write_csv(tmp / MANIFEST, *manifest(order, chosen, sums))
         _write_csv(tmp / KEY, *key(chosen, order.config.key_times))
         _swap(tmp, final)

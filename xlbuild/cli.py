@@ -247,17 +247,11 @@ def class_main(argv: list[str]) -> int:
         tasks, added = _tasks(args)
         order = classset.Order(roster.read(args.roster), seed, variants.load_config(args.config),
                                tuple(t.name for t in tasks) if args.exercise else None, args.macros)
-        folder = args.output
-        classset.refuse_foreign(Path(os.path.realpath(folder)), folder)
-        chosen = classset.plan(order)
     except (ParameterError, roster.RosterError, variants.VariantError) as e:
         return _fail(str(e))
-    if added:
-        print(f"xlbuild: note: --tasks takes {', '.join(added)} along (their formulas need the "
-              "chosen tasks' cells)", file=sys.stderr)
-    bar = _progress(len(chosen))
-    try:
-        written = classset.write(order, folder, bar.update if bar else None)
+    folder, bars = args.output, _Bars()
+    try:  # write() checks the folder and every variant before it writes anything
+        written = classset.write(order, folder, bars.start)
     except (ParameterError, variants.VariantError) as e:
         return _fail(str(e))
     except OSError as e:
@@ -266,8 +260,10 @@ def class_main(argv: list[str]) -> int:
         print(f"xlbuild: interrupted: {shown(folder)} is as it was", file=sys.stderr)
         return EXIT_INTERRUPTED
     finally:
-        if bar:
-            bar.close()
+        bars.close()
+    if added:  # after the checks: a refusal stays one line
+        print(f"xlbuild: note: --tasks takes {', '.join(added)} along (their formulas need the "
+              "chosen tasks' cells)", file=sys.stderr)
     kind = "exercise" if args.exercise else "finished"
     print(f"{written.folder}: {len(written.variants)} {kind} workbooks, {classset.MANIFEST} and "
           f"{classset.KEY} ({order.roster.kind} roster, seed {seed}) in {time.perf_counter() - start:.1f} s")
@@ -280,13 +276,25 @@ def _seed(text: str) -> int:
     return int(text)
 
 
-def _progress(total: int):
-    """A tqdm bar on a terminal, None when stderr is not one (a log, a pipe, a test)."""
-    if not sys.stderr.isatty():
-        return None
-    from tqdm import tqdm
+class _Bars:
+    """Progress bars for a long command: start(total) is what class sets and checks call once
+    they know how many files there are; a tqdm bar on a terminal, none when stderr is not one
+    (a log, a pipe, a test)."""
 
-    return tqdm(total=total, unit="workbook", file=sys.stderr, leave=False)
+    def __init__(self):
+        self.bars = []
+
+    def start(self, total: int):
+        if not sys.stderr.isatty():
+            return None
+        from tqdm import tqdm
+
+        self.bars.append(tqdm(total=total, unit="workbook", file=sys.stderr, leave=False))
+        return self.bars[-1].update
+
+    def close(self) -> None:
+        for bar in self.bars:
+            bar.close()
 
 
 # -- xlbuild check ------------------------------------------------------------------------------
@@ -355,20 +363,15 @@ def check_main(argv: list[str]) -> int:
                 raise ParameterError(f"{option}: cannot write {shown(target)}: its folder does not exist")
     except ParameterError as e:
         return _fail(str(e))
-    bars = []
-
-    def start(total: int):
-        bars.append(_progress(total))
-        return bars[-1].update if bars[-1] else None
-
+    bars = _Bars()
     try:
-        graded, unchecked = grading.grade_files([Path(x) for x in args.paths], manifest, timeout, start)
+        graded, unchecked = grading.grade_files([Path(x) for x in args.paths], manifest, timeout,
+                                                bars.start)
     except office.OfficeError as e:
         print(f"xlbuild: error: {e}", file=sys.stderr)
         return EXIT_UNCHECKED
     finally:
-        for bar in filter(None, bars):
-            bar.close()
+        bars.close()
     tasks = tuple(t.name for t in _all_tasks())
     print(gradebook.table(graded, unchecked, tasks), end="")
     try:
