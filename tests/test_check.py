@@ -92,12 +92,24 @@ def _set_check_u(wb) -> None:
 
 @pytest.fixture(scope="module")
 def graded(corpus):
+    """(name -> Graded, the unchecked files, seconds, the soffice workers started), one batch."""
     folder, files = corpus
-    t = time.monotonic()
-    done, unchecked = grading.grade_files([folder])
-    seconds = time.monotonic() - t
+    started = []
+    spawn = office.Calculator.start
+
+    def counted(self):
+        if self.proc is None:
+            started.append(self)
+        spawn(self)
+
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(office.Calculator, "start", counted)
+        t = time.monotonic()
+        done, unchecked = grading.grade_files([folder])
+        seconds = time.monotonic() - t
     by_path = {g.file.resolve(): g for g in done}
-    return {name: by_path.get(Path(path).resolve()) for name, path in files.items()}, unchecked, seconds
+    marks = {name: by_path.get(Path(path).resolve()) for name, path in files.items()}
+    return marks, unchecked, seconds, len(started)
 
 
 def _failed(g) -> dict[str, grading.TaskResult]:
@@ -156,9 +168,10 @@ def test_an_edited_check_cell_does_not_change_the_grade(graded):
 
 
 def test_one_libreoffice_session_and_a_time_bound(graded):
-    marks, unchecked, seconds = graded
+    marks, unchecked, seconds, started = graded
     assert unchecked == [] and all(marks.values())
-    assert seconds < 6 * len(marks) + 30, seconds  # ~1-3 s a file, soffice started once
+    assert started == 1, f"{started} soffice sessions for {len(marks)} files"
+    assert seconds < 3 * len(marks) + 30, seconds  # ~0.5-1 s a file
 
 
 def test_the_checker_reads_the_files_inputs_not_figure_2s(corpus):
@@ -319,7 +332,6 @@ def test_the_worker_runs_without_xlbuild(tmp_path):
     imports = set(re.findall(r"^(?:from|import) ([\w.]+)", text, re.M))
     assert imports <= {"json", "os", "subprocess", "sys", "time", "uno", "com.sun.star.beans",
                        "com.sun.star.connection"}, imports
-    assert sys.version_info >= (3, 11)
 
 
 def test_the_cli_on_good_files_and_the_hostile_corpus(corpus, tmp_path):
