@@ -249,7 +249,8 @@ def test_exercise_macro_moves_the_time_and_holds_no_formula(tmp_path):
     with zipfile.ZipFile(path) as z:
         props = [z.read(n).decode() for n in z.namelist() if n.startswith("xl/ctrlProps/")]
         sheets = [z.read(f"xl/worksheets/sheet{i}.xml").decode() for i in (1, 2)]
-    assert sum('objectType="Scroll"' in x for x in props) == 9  # 6 on MassSpring, 3 on TimeState
+    # 6 on MassSpring, 3 on TimeState, Δt's on Numerics
+    assert sum('objectType="Scroll"' in x for x in props) == 10
     assert [x.count(' macro="') for x in sheets] == [1, 0]  # the button's only: no bar runs one
     helper = MS.tables["helpers"].cell("position", 5)  # the t bar's (controls.toml's sixth)
     refs = [f"{MS.name}!{helper}", f"{MS.name}!{MS.cells['time']}",

@@ -221,7 +221,9 @@ def test_charts_follow_the_layout(changed, name):
                 if title != "Spring" and min(rows) == tab.first_row:  # a table series, not an axis
                     assert max(rows) == tab.last_row and s["count"] == tab.rows, (title, s)
                     tables += 1
-        assert tables == 9, file  # time and state curves (2 each), 3 energies, the time-state curve (2)
+        # time and state curves (2 each), 3 energies, the time-state curve (2), and on Numerics
+        # u and energy of the exact motion and of its three methods (8)
+        assert tables == 17, file
         # the energy columns hold ½mv² + ½ku² of the table's own u, v, where LibreOffice put them
         m, k = (1.9, 51) if "figure3" in file else (Params().m, Params().k)
         rows = range(tab.first_row, tab.last_row + 1)

@@ -96,15 +96,18 @@ def test_without_damping_euler_energy_explodes_and_euler_cromer_stays_within_20_
     assert abs(rk4[-1] / rk4[0] - 1) < 0.01  # RK4 loses a little, slowly
 
 
-def test_a_march_that_blows_up_ends_in_nan_never_in_overflow():
-    """The largest ω·Δt the CLI accepts (ω = 1000 rad/s, Δt = 1 s): Euler grows a thousandfold a
-    row; the march stops beyond model.BLOWN_UP instead of reaching inf."""
-    with np.errstate(all="raise"):  # no overflow, no invalid operation along the way
-        got = model.euler(m=0.001, c=0.0, k=1000.0, u0=5.0, v0=10.0, dt=1.0, rows=ROWS)
-    finite = np.isfinite(got.u)
-    assert finite[:2].all() and not finite[-1]
-    assert np.all(np.abs(got.u[finite]) <= model.BLOWN_UP * 1e4)
-    assert np.all(np.isnan(got.u[~finite])) and np.all(np.isnan(got.energy[~finite]))
+@pytest.mark.parametrize("method", [model.euler, model.euler_cromer, model.rk4])
+def test_a_march_that_blows_up_is_capped_never_overflows(method):
+    """The largest ω·Δt and damping rate the CLI accepts (ω₀ = 1e4 rad/s, c/m = 1e6 1/s, Δt =
+    1 s): each method grows by orders of magnitude a row, and its u and v stop at ±model.CAP
+    instead of reaching inf; the energies and RK4's stages stay finite."""
+    for c in (0.0, 1000.0):
+        with np.errstate(all="raise"):  # no overflow, no invalid operation along the way
+            got = method(m=0.001, c=c, k=1e5, u0=5.0, v0=10.0, dt=1.0, rows=ROWS)
+        assert got.capped and max(np.max(np.abs(got.u)), np.max(np.abs(got.v))) == model.CAP
+        assert np.all(np.abs(got.u) <= model.CAP) and np.all(np.abs(got.v) <= model.CAP)
+        assert np.all(np.isfinite(got.energy)) and all(np.isfinite(s).all() for s in got.stages)
+    assert not method(**FIG2, dt=0.01, rows=ROWS).capped
 
 
 def test_rk4_stages_are_the_accelerations_of_its_four_points():

@@ -9,16 +9,22 @@ import pytest
 from xlbuild import charts, workbook
 from xlbuild.sheets import Sheet
 from xlbuild.sheets.mass_spring import MassSpringSheet
+from xlbuild.sheets.numerics import NumericsSheet
 from xlbuild.sheets.time_state import TimeStateSheet
 
 
 def test_the_builders_return_their_sheets_types():
-    ms, ts = workbook.build()
+    ms, ts, nu = workbook.build()
     assert isinstance(ms, MassSpringSheet) and isinstance(ts, TimeStateSheet)
+    assert isinstance(nu, NumericsSheet)
     assert ms.t.shape == ms.u.shape == ms.energy.total.shape == (501,)
     assert ts.projection.shape == (501, 3)
+    assert nu.marches.keys() == {"euler", "euler_cromer", "rk4"}
+    assert all(m.u.shape == m.energy.shape == (501,) for m in nu.marches.values())
+    assert len(nu.marches["rk4"].stages) == 4
     assert {b.link for b in ms.scroll_bars} >= {"L41", "L46"} and ts.scroll_bars
-    assert ts.arrays and ms.na_ranges and ts.na_ranges
+    assert [b.link for b in nu.scroll_bars] == ["R4"]  # Δt's, on Numerics
+    assert ts.arrays and ms.na_ranges and ts.na_ranges and not nu.na_ranges
 
 
 def test_a_missing_piece_is_an_error():

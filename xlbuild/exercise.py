@@ -112,14 +112,17 @@ def macro(sheets: list) -> str:
 
 
 def build(params: Params | None = None, tasks: tuple[Task, ...] = TASKS, axes=None) -> list:
-    """The exercise's sheets: MassSpring and TimeState with the tasks' cells empty, then Tasks."""
+    """The exercise's sheets: MassSpring, TimeState and Numerics with the tasks' cells empty,
+    then Tasks."""
     from . import charts
-    from .sheets import mass_spring, time_state
+    from .sheets import mass_spring, numerics, time_state
     from .sheets import tasks as tasks_sheet
 
     params = params or Params()
     empty = empty_cells(tasks)
     ms = mass_spring.build(params, empty["mass_spring"])
     ms.axes = axes or charts.Axes()
-    ts = time_state.build(params, ms, empty["time_state"])
-    return [ms, ts, tasks_sheet.build(ms, ts, tasks)]
+    ts = time_state.build(ms.params, ms, empty["time_state"])
+    nu = numerics.build(ms.params, ms, empty["numerics"])
+    nu.axes = ms.axes
+    return [ms, ts, nu, tasks_sheet.build(ms, ts, tasks)]

@@ -212,20 +212,31 @@ def spring(u: float, L0: float, S: float, N: int) -> Spring:
 
 # -- marching methods (issue 15): each a row-to-row recurrence a student can write ---------------
 
-BLOWN_UP = 1e100
-"""|u| or |v| beyond this ends a method's march (NaN from there on, the sheet's #N/A): explicit
-Euler grows by √(1 + (ωΔt)²) a step and would overflow to an error in a 501-row table."""
+CAP = 1e100
+"""Each step's u and v are kept within ±CAP, as the sheet's MAX(-1E+100, MIN(1E+100, …)) keeps
+them: explicit Euler grows by √(1 + (ωΔt)²) a step and would overflow to #NUM! in a 501-row
+table. Below the cap nothing changes; a method that reached it is flagged "unstable"."""
 
 
 @dataclass(frozen=True)
 class March:
-    """One method's table: u, v and the energy ½mv² + ½ku² at each row, NaN once it blew up;
-    for RK4 also its four stages' accelerations (k1…k4 of v; those of u are v-values)."""
+    """One method's table: u, v and the energy ½mv² + ½ku² at each row; for RK4 also its four
+    stages' accelerations (k1…k4 of v; those of u are v-values)."""
 
     u: np.ndarray
     v: np.ndarray
     energy: np.ndarray
     stages: tuple[np.ndarray, ...] = ()
+
+    @property
+    def capped(self) -> bool:
+        """Whether u or v reached ±CAP: the method is unstable at this Δt."""
+        return bool(np.max(np.abs(self.u)) >= CAP or np.max(np.abs(self.v)) >= CAP)
+
+
+def capped(x: float) -> float:
+    """x kept within ±CAP, as MAX(-CAP, MIN(CAP, x)) computes it."""
+    return max(-CAP, min(CAP, x))
 
 
 def _acceleration(m, c, k, u, v):
@@ -236,12 +247,10 @@ def _acceleration(m, c, k, u, v):
 def _march(u0, v0, rows, step) -> tuple[np.ndarray, np.ndarray, list]:
     """Fill the rows as the sheet fills down, each from the row above; a row's stages (RK4's)
     are its own, the last row's included."""
-    u, v = np.full(rows, np.nan), np.full(rows, np.nan)
+    u, v = np.zeros(rows), np.zeros(rows)
     u[0], v[0] = u0, v0
     stages = []
     for n in range(rows):
-        if not (abs(u[n]) <= BLOWN_UP and abs(v[n]) <= BLOWN_UP):
-            break
         u_next, v_next, ks = step(u[n], v[n])
         stages.append(ks)
         if n + 1 < rows:
@@ -250,15 +259,14 @@ def _march(u0, v0, rows, step) -> tuple[np.ndarray, np.ndarray, list]:
 
 
 def _table(m, k, u, v, stages=()) -> March:
-    with np.errstate(over="ignore", invalid="ignore"):
-        energy = 0.5 * m * v * v + 0.5 * k * u * u
+    energy = 0.5 * m * v * v + 0.5 * k * u * u  # at most ~1e205 J: u, v are capped at 1e100
     return March(u, v, energy, stages)
 
 
 def euler(m, c, k, u0, v0, dt, rows) -> March:
     """Explicit Euler: u₊ = u + Δt·v, v₊ = v + Δt·a(u, v), both from the row above."""
     def step(u, v):
-        return u + dt * v, v + dt * _acceleration(m, c, k, u, v), ()
+        return capped(u + dt * v), capped(v + dt * _acceleration(m, c, k, u, v)), ()
     u, v, _ = _march(u0, v0, rows, step)
     return _table(m, k, u, v)
 
@@ -266,8 +274,8 @@ def euler(m, c, k, u0, v0, dt, rows) -> March:
 def euler_cromer(m, c, k, u0, v0, dt, rows) -> March:
     """Semi-implicit Euler (Euler–Cromer): v₊ = v + Δt·a(u, v) first, then u₊ = u + Δt·v₊."""
     def step(u, v):
-        v_next = v + dt * _acceleration(m, c, k, u, v)
-        return u + dt * v_next, v_next, ()
+        v_next = capped(v + dt * _acceleration(m, c, k, u, v))
+        return capped(u + dt * v_next), v_next, ()
     u, v, _ = _march(u0, v0, rows, step)
     return _table(m, k, u, v)
 
@@ -282,11 +290,9 @@ def rk4(m, c, k, u0, v0, dt, rows) -> March:
         k2u, k2v = v + h * k1v, _acceleration(m, c, k, u + h * k1u, v + h * k1v)
         k3u, k3v = v + h * k2v, _acceleration(m, c, k, u + h * k2u, v + h * k2v)
         k4u, k4v = v + dt * k3v, _acceleration(m, c, k, u + dt * k3u, v + dt * k3v)
-        return (u + dt / 6 * (k1u + 2 * k2u + 2 * k3u + k4u),
-                v + dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v), (k1v, k2v, k3v, k4v))
+        return (capped(u + dt / 6 * (k1u + 2 * k2u + 2 * k3u + k4u)),
+                capped(v + dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)), (k1v, k2v, k3v, k4v))
 
     u, v, stages = _march(u0, v0, rows, step)
-    ks = np.full((4, rows), np.nan)
-    for n, row in enumerate(stages):
-        ks[:, n] = row
+    ks = np.array(stages, dtype=float).T
     return _table(m, k, u, v, tuple(ks))

@@ -54,13 +54,15 @@ class Slider:
     rows: bool = False  # a table-row bar: the value is the row's time
     holds: bool = True  # False: no position gives the value back (see HOLDS)
 
-    def formula(self, rows_span: str = "") -> str:
-        """The parameter cell's formula, e.g. '=L41/10', '=(L44-100)/10', '=L43*10'."""
+    def formula(self, rows_span: str = "", sheet: str = "") -> str:
+        """The parameter cell's formula, e.g. '=L41/10', '=(L44-100)/10', '=L43*10'; with
+        `sheet`, for a cell on another sheet than the helper: '=Numerics!R4/2000'."""
+        helper = f"{sheet}!{self.helper}" if sheet else self.helper
         if self.rows:
-            return f"=INDEX({rows_span},{self.helper}+1)"
-        pos = f"({self.helper}{self.shift:+d})" if self.shift else self.helper
+            return f"=INDEX({rows_span},{helper}+1)"
+        pos = f"({helper}{self.shift:+d})" if self.shift else helper
         if self.divisor == 1:
-            return f"={self.helper}{self.shift:+d}" if self.shift else f"={self.helper}"
+            return f"={helper}{self.shift:+d}" if self.shift else f"={helper}"
         if self.divisor > 1:
             return f"={pos}/{self.divisor:g}"
         return f"={pos}*{1 / self.divisor:g}"

@@ -17,7 +17,7 @@ import xlsxwriter.worksheet
 from . import charts, controls, output, sliders, vba
 from .layout import MASS_SPRING, SHEETS
 from .params import TEMPLATES, Params
-from .sheets import Sheet, col_index, mass_spring, rc, time_state
+from .sheets import Sheet, col_index, mass_spring, numerics, rc, time_state
 from .texts import TEXT
 
 # Fixed so that two builds with the same inputs are byte-identical.
@@ -44,6 +44,9 @@ STYLES: dict[str, dict] = {
     "rotation": {"num_format": "0.000", "bg_color": "#9DC3E6", "border": 1},
     "projection": {"num_format": "0.00"},
     "axes": {"num_format": "0.00"},
+    # Numerics: u, v and RK4's stages, then errors and energies (from 1E-12 to 1E+100)
+    "numerics": {"num_format": "0.000"},
+    "numerics_small": {"num_format": "0.00E+00"},
     "helper": {"num_format": "0", "font_color": "#7F7F7F", "border": 1, "border_color": "#BFBFBF"},
     # the exercise: a cell the student fills in, the Tasks sheet's texts and its checks
     "todo": {"bg_color": "#FCE4D6", "border": 4, "border_color": "#C65911"},
@@ -54,6 +57,7 @@ STYLES: dict[str, dict] = {
 }
 CHECK_COLOURS = {1: "#1E7B34", 0: "#C00000"}  # ✓ green, ✗ red (the symbols differ too)
 NA_STYLE = {"font_color": "#BFBFBF"}  # #N/A chart gaps, shown discreetly
+SCIENTIFIC, LARGE = {"num_format": "0.00E+00"}, 1e6  # beyond ±LARGE a 0.000 cell turns 1.23E+08
 
 
 @dataclass(frozen=True)
@@ -122,7 +126,9 @@ def build(params: Params | None = None, axes: charts.Axes | None = None,
     params = params or Params()
     ms = mass_spring.build(params, time_row=time_row)
     ms.axes = axes or charts.Axes()
-    return [ms, time_state.build(params, ms)]
+    nu = numerics.build(ms.params, ms)
+    nu.axes = ms.axes
+    return [ms, time_state.build(ms.params, ms), nu]
 
 
 BUTTON = sliders.BUTTON
@@ -240,6 +246,9 @@ def write(sheets: list[Sheet], target, macros: bool = False, module: str | None 
             wb.define_name(name, f"={ref}")
         for span in sheet.na_ranges:
             ws.conditional_format(span, {"type": "errors", "format": wb.add_format(NA_STYLE)})
+        for span in sheet.scientific:  # a method's growth in a column of 0.000 numbers
+            ws.conditional_format(span, {"type": "cell", "criteria": "not between", "minimum": -LARGE,
+                                         "maximum": LARGE, "format": wb.add_format(SCIENTIFIC)})
         charts.add(wb, ws, sheet)
         ws.print_area(layout.print_area)
         ws.set_landscape()

@@ -117,8 +117,9 @@ def axis(title: str, lo: float, hi: float, major: float | None = None, **extra) 
 
 def add(workbook, worksheet, sheet) -> None:
     """Insert the charts that belong to `sheet` (a sheets.Sheet) into `worksheet`."""
-    from . import mass_spring, time_state
+    from . import mass_spring, numerics, time_state
 
-    builders = {mass_spring.SHEET: mass_spring.add, time_state.SHEET: time_state.add}
+    builders = {mass_spring.SHEET: mass_spring.add, time_state.SHEET: time_state.add,
+                numerics.SHEET: numerics.add}
     if sheet.name in builders:
         builders[sheet.name](workbook, worksheet, sheet)

@@ -37,6 +37,7 @@ class Sheet:
     unbarred: list[str] = field(default_factory=list)
     arrays: list = field(default_factory=list)  # sheets.time_state.ArrayFormula
     na_ranges: list[str] = field(default_factory=list)
+    scientific: list[str] = field(default_factory=list)  # ranges shown as 1.23E+08 beyond ±1e6
     column_widths: dict[str, float] = field(default_factory=dict)
     defined_names: dict[str, str] = field(default_factory=dict)  # workbook-level name -> cell here
     row_heights: dict[int, float] = field(default_factory=dict)  # zero-based row -> points

@@ -13,7 +13,7 @@ import numpy as np
 
 from .. import model, sliders
 from ..layout import MASS_SPRING as L
-from ..layout import absolute
+from ..layout import SHEETS, absolute
 from ..params import Params
 from ..texts import TEXT
 from . import Cell, Sheet, col_index
@@ -162,11 +162,17 @@ def _inputs(sh: Sheet, p: Params, time_row: int) -> tuple[dict[str, sliders.Slid
     sh.put(c["note"], SLIDER_NOTE, style="text")
     bars = sliders.put(sh, "mass_spring", {**vars(p), "time": time_row})
     p = replace(p, **{k: b.value() for k, b in bars.items() if not b.rows})
+    # Δt's bar is on Numerics (one Δt for the whole workbook): J7 scales its position there
+    dt_bar = next((b for b in sliders.plan("numerics", {"dt": p.dt}) if b.holds), None)
+    if dt_bar:
+        p = replace(p, dt=dt_bar.value())
     for cell, text in L.labels.items():
         sh.put(cell, text, style=L.label_style(cell))
     for name in ("m", "c", "k", "u0", "v0", "dt"):
         if name in bars:
             sh.put(c[name], bars[name].formula(), getattr(p, name), "input")
+        elif name == "dt" and dt_bar:
+            sh.put(c[name], dt_bar.formula(sheet=SHEETS["numerics"].name), p.dt, "input")
         else:
             sh.put(c[name], getattr(p, name), style="input")
     return bars, p
