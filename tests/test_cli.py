@@ -348,8 +348,29 @@ def test_coarse_or_short_time_step_warns_in_the_cli_and_the_sheet(tmp_path, args
         assert r.stderr == "" and shown is None
     else:
         lines = r.stderr.splitlines()
-        assert len(lines) == 1 and lines[0].startswith("xlbuild: warning: ") and warning in lines[0]
+        assert lines[0].startswith("xlbuild: warning: ") and warning in lines[0]
         assert shown and warning in shown and lines[0].startswith(f"xlbuild: warning: {shown}")
+        # a Δt this coarse also makes the Numerics sheet's methods unstable (ω₀·Δt ≥ 6)
+        assert all(x.startswith("xlbuild: note: on the Numerics sheet ") for x in lines[1:])
+
+
+@pytest.mark.parametrize("dt,unstable", [
+    # figure 2, ω₀ = 7.0 rad/s, little damping: explicit Euler grows at every Δt (|1 + λΔt| > 1
+    # for λ = −α ± iω while Δt > 2α/(α² + ω²) = 0.009 s), yet visibly only when ω₀·Δt is
+    # large; Euler–Cromer is stable up to ω₀·Δt = 2, RK4 up to 2√2 on the imaginary axis
+    ("0.04", None),
+    ("0.25", "Euler is"),  # ω₀·Δt = 1.75
+    ("0.3", "Euler and Euler–Cromer are"),  # 2.10
+    ("0.45", "Euler, Euler–Cromer and RK4 are"),  # 3.15
+])
+def test_the_cli_notes_the_methods_unstable_at_its_time_step(tmp_path, dt, unstable):
+    r = run(tmp_path, "--dt", dt, "-o", "x.xlsx")
+    assert r.returncode == 0, r.stderr
+    notes = [x for x in r.stderr.splitlines() if x.startswith("xlbuild: note: ")]
+    if unstable is None:
+        assert notes == []
+    else:
+        assert notes == [notes[0]] and f"on the Numerics sheet {unstable} unstable at Δt = {dt} s" in notes[0]
 
 
 def test_a_value_no_scroll_bar_can_hold_is_kept_without_its_bar(tmp_path):

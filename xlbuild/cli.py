@@ -168,7 +168,25 @@ def main(argv: list[str] | None = None) -> int:
     warning = model.sampling_warning(p.m, p.c, p.k, p.dt, float(built.t[-1]))  # the whole table's
     if warning:
         print(f"xlbuild: warning: {warning} ({_sampling(p, float(built.t[-1]))})", file=sys.stderr)
+    unstable = _unstable(sheets)
+    if unstable:
+        print(f"xlbuild: note: on the Numerics sheet {unstable} unstable at Δt = {p.dt:g} s "
+              f"(ω₀·Δt = {model.omega0(p.m, p.k) * p.dt:.3g}): u, v grow to the ±1E+100 cap",
+              file=sys.stderr)
     return 0
+
+
+def _unstable(sheets) -> str:
+    """'Euler is', 'Euler and RK4 are', …: the methods of the Numerics sheet that reached the cap."""
+    from .sheets.numerics import NumericsSheet
+    from .texts import CHARTS
+
+    nu = next((s for s in sheets if isinstance(s, NumericsSheet)), None)
+    names = [CHARTS[name] for name, march in (nu.marches.items() if nu else ()) if march.capped]
+    if not names:
+        return ""
+    listed = names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
+    return f"{listed} {'is' if len(names) == 1 else 'are'}"
 
 
 def _tasks(args):
