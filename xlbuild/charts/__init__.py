@@ -115,6 +115,24 @@ def axis(title: str, lo: float, hi: float, major: float | None = None, **extra) 
     return spec
 
 
+def scatter(workbook, title: str, plot: dict, legend: dict | None = None):
+    """A straight-line XY scatter chart with its title, inner plot area (fractions) and legend
+    (none by default)."""
+    ch = workbook.add_chart({"type": "scatter", "subtype": "straight"})
+    ch.set_title({"name": title, "name_font": {"size": 10, "bold": True}})
+    ch.set_legend(legend or {"none": True})
+    ch.set_plotarea({"layout": plot})
+    return ch
+
+
+def insert(worksheet, chart, anchor: str, place: tuple[int, int, int, int]) -> None:
+    """Put `chart` at (x offset, y offset, width, height) pixels from cell `anchor`, moving
+    with the cells but not resized by them."""
+    x, y, w, h = place
+    chart.set_size({"width": w, "height": h})
+    worksheet.insert_chart(anchor, chart, {"x_offset": x, "y_offset": y, "object_position": 3})
+
+
 def add(workbook, worksheet, sheet) -> None:
     """Insert the charts that belong to `sheet` (a sheets.Sheet) into `worksheet`."""
     from . import mass_spring, numerics, time_state

@@ -13,7 +13,19 @@ import numpy as np
 
 from ..layout import MASS_SPRING as L
 from ..texts import CHARTS
-from . import BLUE, GREY, ORANGE, Axes, axis, line_series, nice_bound, symmetric_bound, tick_step
+from . import (
+    BLUE,
+    GREY,
+    ORANGE,
+    Axes,
+    axis,
+    insert,
+    line_series,
+    nice_bound,
+    scatter,
+    symmetric_bound,
+    tick_step,
+)
 
 SHEET = L.name
 # (x offset, y offset, width, height) in pixels from the layout's chart cell
@@ -27,17 +39,11 @@ PLOT = {"x": 0.16, "y": 0.12, "width": 0.78, "height": 0.72}  # inner plot area,
 
 
 def _chart(workbook, title: str, plot: dict = PLOT):
-    ch = workbook.add_chart({"type": "scatter", "subtype": "straight"})
-    ch.set_title({"name": title, "name_font": {"size": 10, "bold": True}})
-    ch.set_legend({"none": True})
-    ch.set_plotarea({"layout": plot})
-    return ch
+    return scatter(workbook, title, plot)
 
 
 def _insert(worksheet, chart, place: str) -> None:
-    x, y, w, h = PLACES[place]
-    chart.set_size({"width": w, "height": h})
-    worksheet.insert_chart(L.cells["chart"], chart, {"x_offset": x, "y_offset": y, "object_position": 3})
+    insert(worksheet, chart, L.cells["chart"], PLACES[place])
 
 
 def add(workbook, worksheet, sheet) -> None:

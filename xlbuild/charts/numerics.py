@@ -14,7 +14,7 @@ import numpy as np
 from ..layout import MASS_SPRING as MS
 from ..layout import SHEETS
 from ..texts import CHARTS
-from . import BLUE, Axes, axis, line_series, nice_bound, tick_step
+from . import BLUE, Axes, axis, insert, line_series, nice_bound, scatter, tick_step
 
 L = SHEETS["numerics"]
 SHEET = L.name
@@ -28,17 +28,7 @@ ABOVE = 20  # and reaches at most this many above the exact energy's largest: a 
 
 
 def _chart(workbook, title: str):
-    ch = workbook.add_chart({"type": "scatter", "subtype": "straight"})
-    ch.set_title({"name": title, "name_font": {"size": 10, "bold": True}})
-    ch.set_legend({"position": "bottom", "font": {"size": 8}})
-    ch.set_plotarea({"layout": PLOT})
-    return ch
-
-
-def _insert(worksheet, chart, place: str) -> None:
-    x, y, w, h = PLACES[place]
-    chart.set_size({"width": w, "height": h})
-    worksheet.insert_chart(L.cells["chart"], chart, {"x_offset": x, "y_offset": y, "object_position": 3})
+    return scatter(workbook, title, PLOT, {"position": "bottom", "font": {"size": 8}})
 
 
 def _exact(series: dict) -> dict:
@@ -69,28 +59,30 @@ def add(workbook, worksheet, sheet) -> None:
 
     u = _chart(workbook, CHARTS["numerics_u"])
     u.add_series(_exact(line_series(sheet, tab.span("t"), tab.span("exact"), BLUE, CHARTS["exact"])))
-    for name in ("euler", "euler_cromer", "rk4"):
-        series = line_series(sheet, tab.span("t"), tab.span(f"{name}_u"), COLOURS[name], CHARTS[name])
-        if name == "rk4":
-            series["line"]["dash_type"] = "dash"
-        u.add_series(series)
+    _methods(u, sheet, "u")
     u.set_x_axis(axis(CHARTS["t_axis"], 0, ax.t_max, nice_bound(ax.t_max / 5)))
     u.set_y_axis(axis(CHARTS["u_axis"], -ax.u_max, ax.u_max, tick_step(ax.u_max)))
-    _insert(worksheet, u, "u")
+    insert(worksheet, u, L.cells["chart"], PLACES["u"])
 
     lo, hi = energy_bounds(sheet.exact_energy, [m.energy for m in sheet.marches.values()])
     e = _chart(workbook, CHARTS["numerics_energy"])
     exact = _exact(line_series(SHEETS["mass_spring"].name, ms_tab.span("t"), ms_tab.span("energy"),
                                BLUE, CHARTS["exact"]))
     exact["categories_data"] = [float(x) for x in sheet.t]
-    exact["values_data"] = [float(x) if x > 0 else None for x in sheet.exact_energy]
+    exact["values_data"] = [float(x) if x > 0 else None for x in sheet.exact_energy]  # log axis
     e.add_series(exact)
+    _methods(e, sheet, "energy")
+    e.set_x_axis(axis(CHARTS["t_axis"], 0, ax.t_max, nice_bound(ax.t_max / 5)))
+    e.set_y_axis(axis(CHARTS["e_axis"], lo, hi, None, log_base=10, crossing=lo, num_format="0E+0"))
+    insert(worksheet, e, L.cells["chart"], PLACES["energy"])
+
+
+def _methods(chart, sheet, column: str) -> None:
+    """One series per method over its `column` ('u', 'energy'); RK4 dashed, as it stays on the
+    exact curve."""
+    tab = L.tables["table"]
     for name in ("euler", "euler_cromer", "rk4"):
-        series = line_series(sheet, tab.span("t"), tab.span(f"{name}_energy"), COLOURS[name], CHARTS[name])
+        series = line_series(sheet, tab.span("t"), tab.span(f"{name}_{column}"), COLOURS[name], CHARTS[name])
         if name == "rk4":
             series["line"]["dash_type"] = "dash"
-        e.add_series(series)
-    e.set_x_axis(axis(CHARTS["t_axis"], 0, ax.t_max, nice_bound(ax.t_max / 5)))
-    e.set_y_axis(axis(CHARTS["e_axis"], lo, hi, None, log_base=10, crossing=lo,
-                      num_format="0E+0"))
-    _insert(worksheet, e, "energy")
+        chart.add_series(series)
