@@ -31,6 +31,8 @@ CAP = f"{model.CAP:.0E}"  # 1E+100, as Excel shows it (and `formulas` parses it)
 # what an exercise may leave empty: each method's u and v, RK4's stages
 EMPTIABLE = frozenset(f"table.{name}_{x}" for name in METHODS for x in ("u", "v")) | {
     f"table.{s}" for s in STAGES}
+MOTION = 1e-300  # a first energy below this is "no motion": ½mv² + ½ku² of u₀ = 1e-200 is 1e-400,
+# 0 in double but not in Gnumeric's extended precision, where F13 > 0 would divide
 GROWN = 1e200  # an energy drift beyond this is "unstable" too: from a tiny start the quotient
 # of two capped-range energies could overflow
 
@@ -230,16 +232,18 @@ def _stages(p: Params, march: model.March) -> tuple[np.ndarray, ...]:
 
 
 def _reached_cap(name: str) -> str:
-    """Whether a method's u or v reached ±1E+100 somewhere in the table (its columns side by side)."""
+    """The two tests, for an OR(…), of whether a method's u or v reached ±1E+100 somewhere in
+    the table (its u and v columns side by side)."""
     tab = L.tables["table"]
     both = f"{tab.cell(f'{name}_u', 0)}:{tab.cell(f'{name}_v', tab.rows - 1)}"
-    return f"OR(MAX({both})>={CAP},MIN({both})<=-{CAP})"
+    return f"MAX({both})>={CAP},MIN({both})<=-{CAP}"
 
 
 def _summary(sh: Sheet, exact: np.ndarray, marches: dict[str, model.March]):
     """Each method's largest |error| over the table and its energy drift (the last row's energy
     over the first's): "unstable" when the method reached the cap (or its energy grew
-    1E+200-fold: the quotient could overflow), "no motion" when the first row's energy is 0."""
+    1E+200-fold: the quotient could overflow), "no motion" when the first row's energy is 0
+    (below MOTION)."""
     tab = L.tables["table"]
     unstable, none = TEXTS["stopped"], TEXTS["no_motion"]
     max_error, drift = {}, {}
@@ -248,18 +252,18 @@ def _summary(sh: Sheet, exact: np.ndarray, marches: dict[str, model.March]):
         e = march.u - exact
         value = unstable if march.capped else float(max(np.max(e), -np.min(e)))
         sh.put(L.cells[f"max_error_{name}"],
-               f'=IF({_reached_cap(name)},"{unstable}",MAX(MAX({span}),-MIN({span})))', value,
+               f'=IF(OR({_reached_cap(name)}),"{unstable}",MAX(MAX({span}),-MIN({span})))', value,
                "numerics_small")
         first_e, last_e = tab.cell(f"{name}_energy", 0), tab.cell(f"{name}_energy", tab.rows - 1)
         e0, e1 = float(march.energy[0]), float(march.energy[-1])
-        if not e0 > 0:
+        if not e0 > MOTION:
             d = none
         elif march.capped or e1 > GROWN * e0:
             d = unstable
         else:
             d = e1 / e0
         sh.put(L.cells[f"drift_{name}"],
-               f'=IF({first_e}>0,IF(OR({_reached_cap(name)},{last_e}>{GROWN:.0E}*{first_e}),'
+               f'=IF({first_e}>{MOTION:.0E},IF(OR({_reached_cap(name)},{last_e}>{GROWN:.0E}*{first_e}),'
                f'"{unstable}",{last_e}/{first_e}),"{none}")', d, "numerics_small")
         max_error[name], drift[name] = value, d
     return max_error, drift
