@@ -52,9 +52,9 @@ HELPER_TIMEOUT = 240
 with open(TEMPLATES / "controls.toml", "rb") as f:
     CONTROLS = tomllib.load(f)
 
-MS_L, TS_L = SHEETS["mass_spring"], SHEETS["time_state"]
-MS, TS = MS_L.name, TS_L.name
-TABLE, TS_TABLE = MS_L.tables["table"], TS_L.tables["table"]
+MS_L, TS_L, NUM_L = SHEETS["mass_spring"], SHEETS["time_state"], SHEETS["numerics"]
+MS, TS, NUM = MS_L.name, TS_L.name, NUM_L.name
+TABLE, TS_TABLE, NUM_TABLE = MS_L.tables["table"], TS_L.tables["table"], NUM_L.tables["table"]
 FIRST, ROWS = TABLE.first_row, TABLE.rows
 GEOMETRY = MS_L.constants["spring"]
 VERTICES = MS_L.tables["vertices"]
@@ -70,7 +70,11 @@ def ts(cell: str) -> str:
     return f"{TS}!{cell}"
 
 
-M_CELL, TIME_CELL, FLAG, U_NOW = (MS_L.cells[n] for n in ("m", "time", "flag", "u_now"))
+def num(cell: str) -> str:
+    return f"{NUM}!{cell}"
+
+
+M_CELL, TIME_CELL, FLAG, U_NOW, DT_CELL = (MS_L.cells[n] for n in ("m", "time", "flag", "u_now", "dt"))
 T_SPAN, U_SPAN, ANIM_U_SPAN = (ms(TABLE.span(n)) for n in ("t", "u", "anim_u"))
 TUV_SPAN = ms(table_span(TABLE, "t", "v"))                          # B13:D513
 ANIM_STATE_SPAN = ms(table_span(TABLE, "anim_state_u", "anim_state_v"))  # H13:I513
@@ -82,6 +86,8 @@ SECOND_ANIM_U = ms(TABLE.cell("anim_u", 1))                         # F14
 M_POSITION = 137     # the m bar moved to 137: m = 13.7
 TIME_ROW = 173       # the time bar moved to row 173: t = 173·Δt
 FIRE_POSITION = 70   # the m bar "moved by a user" in the .xlsm
+DT_POSITION = 40     # Numerics' Δt bar moved to 40: Δt = 0.02 s for every sheet
+NUM_SPANS = {n: num(NUM_TABLE.span(n)) for n in ("t", "exact", "euler_u", "euler_cromer_u", "rk4_u")}
 NA_ERROR = 32767     # LibreOffice's error code of #N/A (FormulaError::NotAvailable)
 MACRO_URL = "vnd.sun.star.script:VBAProject.Animation.{}?language=Basic&location=document"
 
@@ -104,6 +110,11 @@ class Expected:
     vmax: float | None = None
     step: float | None = None
     offset: float = 0.0
+    driven: str = ""  # 'Sheet!A1': the cell whose formula reads the bar's linked cell
+
+    def __post_init__(self):
+        if not self.driven:
+            object.__setattr__(self, "driven", f"{self.sheet}!{self.cell}")
 
     def value(self, position: float) -> float:
         return position * self.step + self.offset
@@ -134,7 +145,24 @@ def expected_bars() -> list[Expected]:
     return out
 
 
-EXPECTED = expected_bars()
+# A bar whose cell is another sheet's copy: Numerics' Δt bar drives MassSpring's Δt (issue 15,
+# item 4: one Δt for the whole workbook; controls.toml: J7 = Numerics!R4/2000), and Numerics' Δt
+# cell reads it back. Bar (sheet key, name) -> the (sheet key, cell name) its position drives.
+DRIVES = {("numerics", "dt"): ("mass_spring", "dt")}
+
+
+def expected_bars_driving() -> list[Expected]:
+    out = []
+    for e in expected_bars():
+        key = next(k for k, lay in SHEETS.items() if lay.name == e.sheet)
+        if (key, e.key) in DRIVES:
+            sheet, name = DRIVES[key, e.key]
+            e = replace(e, driven=f"{SHEETS[sheet].name}!{SHEETS[sheet].cells[name]}")
+        out.append(e)
+    return out
+
+
+EXPECTED = expected_bars_driving()
 
 
 def anchor_shape(anchor: str) -> tuple[int, int]:
@@ -151,11 +179,18 @@ def _cr(ref: str) -> tuple[int, int]:
     return col, int(digits)
 
 
-def references(formula: str, cell: str) -> bool:
-    """Whether a formula (LibreOffice's syntax) refers to `cell` ('L41', '$L$41', ...)."""
-    col, row = re.fullmatch(r"([A-Z]+)(\d+)", cell).groups()
-    return re.search(rf"(?<![A-Z$.])(?:\$?{TS}\.|\$?{MS}\.)?\$?{col}\$?{row}(?!\d)",
-                     formula) is not None
+REF = re.compile(r"(?<![A-Za-z0-9_$.!])(?:\$?([A-Za-z][A-Za-z0-9_]*)[.!])?\$?([A-Z]{1,3})\$?(\d+)(?![\d(])")
+
+
+def references(formula: str, cell: str, home: str | None = None) -> bool:
+    """Whether a formula on sheet `home` (XlsxWriter's syntax, Sheet!A1, or LibreOffice's,
+    $Sheet.$A$1) refers to `cell`: 'L41' (on `home`, or on any sheet when `home` is None) or
+    'Numerics!R4'."""
+    sheet, _, bare = cell.rpartition("!")
+    for on, col, row in REF.findall(formula):
+        if f"{col}{row}" == bare and (not sheet or home is None or (on or home) == sheet):
+            return True
+    return False
 
 
 # -- the workbooks and the LibreOffice session --------------------------------------------------
@@ -173,22 +208,31 @@ def books(tmp_path_factory):
     return {"dir": tmp, "sheets": sheets, "xlsx": xlsx, "xlsm": xlsm, "bare": bare, "bars": bars}
 
 
-def build_bar(books, sheet: str, cell: str):
-    """The build's ScrollBar that drives `cell` (its formula reads the bar's linked cell)."""
+def build_bar(books, sheet: str, cell: str, bar_sheet: str | None = None):
+    """The build's ScrollBar (on `bar_sheet`, by default `sheet`) that drives `sheet`!`cell`: the
+    cell's formula reads the bar's linked cell."""
+    bar_sheet = bar_sheet or sheet
     content = next(s for s in books["sheets"] if s.name == sheet).content(cell)
-    found = [b for b in books["bars"][sheet]
-             if isinstance(content, str) and references(content, b.link)]
+    found = [b for b in books["bars"][bar_sheet]
+             if isinstance(content, str) and references(content, f"{bar_sheet}!{b.link}", sheet)]
     assert len(found) == 1, f"{sheet}!{cell} = {content!r}: {len(found)} bars drive it"
     return found[0]
+
+
+def driving_bar(books, e: Expected):
+    """The build's bar of `e` (on e.sheet), found by the cell it drives."""
+    sheet, cell = e.driven.split("!")
+    return build_bar(books, sheet, cell, e.sheet)
 
 
 def _job(books) -> list[dict]:
     """The scripted LibreOffice session: the .xlsx first, then the .xlsm."""
     m_bar = build_bar(books, MS, M_CELL)
     t_bar = build_bar(books, MS, TIME_CELL)
+    dt_bar = build_bar(books, MS, DT_CELL, NUM)
     anchors = sorted({f"{s}!{b.anchor}" for s, bars in books["bars"].items() for b in bars}
                      | {f"{e.sheet}!{e.anchor}" for e in EXPECTED})
-    cells = [f"{e.sheet}!{e.cell}" for e in EXPECTED]
+    cells = sorted({f"{e.sheet}!{e.cell}" for e in EXPECTED} | {e.driven for e in EXPECTED})
     vert = ms(table_span(VERTICES, "x", "y"))
     now = [ms(TIME_CELL), ms(FLAG), ms(U_NOW)]
     steps = [
@@ -206,18 +250,28 @@ def _job(books) -> list[dict]:
         {"tag": "x.t_set", "op": "read", "refs": now},
         {"tag": "x.recalc2", "op": "recalc"},
         {"tag": "x.t_recalc", "op": "read", "refs": [*now, vert, ANIM_U_SPAN, U_SPAN]},
+        # Numerics' Δt bar sets Δt for every sheet, then goes back to its start
+        {"tag": "x.dt_before", "op": "read", "refs": [TUV_SPAN, XYZ_SPAN, *NUM_SPANS.values()]},
+        {"tag": "x.set_dt", "op": "set", "sheet": NUM, "bar": dt_bar.link, "value": DT_POSITION},
+        {"tag": "x.recalc_dt", "op": "recalc"},
+        {"tag": "x.dt_recalc", "op": "read",
+         "refs": [ms(DT_CELL), num(NUM_L.cells["dt"]), TUV_SPAN, XYZ_SPAN, *NUM_SPANS.values()]},
+        {"tag": "x.dt_back", "op": "set", "sheet": NUM, "bar": dt_bar.link, "value": dt_bar.value},
+        {"tag": "x.recalc_dt_back", "op": "recalc"},
+        {"tag": "x.dt_back_read", "op": "read", "refs": [ms(DT_CELL), TUV_SPAN]},
     ]
-    for e in EXPECTED:  # last: each bar to its ends and one step, the cell read each time
-        content = next(s for s in books["sheets"] if s.name == e.sheet).content(e.cell)
-        if not any(isinstance(content, str) and references(content, b.link)
+    for e in EXPECTED:  # last: each bar to its ends and one step, the cells read each time
+        sheet, cell = e.driven.split("!")
+        content = next(s for s in books["sheets"] if s.name == sheet).content(cell)
+        if not any(isinstance(content, str) and references(content, f"{e.sheet}!{b.link}", sheet)
                    for b in books["bars"].get(e.sheet, ())):
             continue  # no bar drives it: the range test says so, the sweep test fails
-        bar = build_bar(books, e.sheet, e.cell)
+        bar = driving_bar(books, e)
         for label, position in (("min", e.pmin), ("next", e.pmin + 1), ("max", e.pmax)):
             steps += [{"tag": f"x.sweep.{e.sheet}.{e.key}.{label}.set", "op": "set",
                        "sheet": e.sheet, "bar": bar.link, "value": position},
                       {"tag": f"x.sweep.{e.sheet}.{e.key}.{label}", "op": "read",
-                       "refs": [f"{e.sheet}!{e.cell}"]}]
+                       "refs": sorted({f"{e.sheet}!{e.cell}", e.driven})}]
     steps.append({"tag": "x.close", "op": "close"})
 
     # the cells Animate overwrites and ResetAnimation puts back: C9, F9, then F13, F14, F513,
@@ -344,10 +398,12 @@ def test_scroll_bar_ranges_are_those_of_controls_toml(lo):
     assert (m.pmin, m.pmax) == (1, 200)
     params, t = Params(), model.times(Params().dt, ROWS)
     for e in EXPECTED:
-        ref = f"{e.sheet}!{e.cell}"
+        ref, home = f"{e.sheet}!{e.cell}", e.driven.split("!")[0]
         feeding = [c for c in got if c["linked_cell"] and c["linked_sheet"] == e.sheet
-                   and references(formulas[ref], c["linked_cell"].split("!")[1])]
-        assert len(feeding) == 1, (ref, formulas[ref], [c["linked_cell"] for c in got])
+                   and references(formulas[e.driven], c["linked_cell"], home)]
+        assert len(feeding) == 1, (e.driven, formulas[e.driven], [c["linked_cell"] for c in got])
+        if e.driven != ref:  # the bar's sheet shows the cell it drives (Numerics!E6 = MassSpring!J7)
+            assert references(formulas[ref], e.driven, e.sheet), (ref, formulas[ref], e.driven)
         c = feeding[0]
         assert c["sheet"] == e.sheet, c
         assert (c["min"], c["max"], c["inc"]) == (e.pmin, e.pmax, 1), (e, c)
@@ -358,7 +414,8 @@ def test_scroll_bar_ranges_are_those_of_controls_toml(lo):
         default = t[-1] if e.rows else getattr(params, e.key, None)
         if default is not None:
             assert start == pytest.approx(default, rel=1e-12, abs=1e-12), (e, c)
-            assert before[ref] == pytest.approx(default, rel=1e-12, abs=1e-12), (e, before[ref])
+            for cell in {ref, e.driven}:
+                assert before[cell] == pytest.approx(default, rel=1e-12, abs=1e-12), (e, cell, before[cell])
 
 
 def test_each_bar_sweeps_its_cell_from_min_to_max_in_steps(lo):
@@ -366,13 +423,13 @@ def test_each_bar_sweeps_its_cell_from_min_to_max_in_steps(lo):
     min, min + step and max in the cell it drives (the time bar: the first, second and last
     time of the table)."""
     for e in EXPECTED:
-        ref = f"{e.sheet}!{e.cell}"
-        seen = {label: ok(lo, f"x.sweep.{e.sheet}.{e.key}.{label}")[ref]
-                for label in ("min", "next", "max")}
-        want = {"min": e.vmin, "next": e.vnext, "max": e.vmax}
-        for label in want:
-            assert seen[label] == pytest.approx(want[label], rel=1e-12, abs=1e-12), \
-                (e.key, label, seen, want)
+        for ref in {f"{e.sheet}!{e.cell}", e.driven}:  # the bar's cell and the one it drives
+            seen = {label: ok(lo, f"x.sweep.{e.sheet}.{e.key}.{label}")[ref]
+                    for label in ("min", "next", "max")}
+            want = {"min": e.vmin, "next": e.vnext, "max": e.vmax}
+            for label in want:
+                assert seen[label] == pytest.approx(want[label], rel=1e-12, abs=1e-12), \
+                    (e.key, ref, label, seen, want)
 
 
 # -- moving bars through UNO -------------------------------------------------------------------
@@ -417,6 +474,38 @@ def test_time_scroll_bar_moves_time_spring_and_animated_curve(lo):
     np.testing.assert_allclose(shown[:TIME_ROW + 1], u[:TIME_ROW + 1], rtol=0, atol=1e-9 * scale)
     assert all(v == {"error": NA_ERROR} for v in shown[TIME_ROW + 1:]), \
         [v for v in shown[TIME_ROW + 1:] if v != {"error": NA_ERROR}][:5]
+
+
+def test_numerics_dt_bar_sets_dt_and_every_sheets_table(lo):
+    """Numerics' Δt bar moved to 40 (its helper R4 = 40): MassSpring's J7 = 0.02 and Numerics'
+    own Δt with it; MassSpring's t, u, v are the motion at Δt = 0.02 (m = 13.7 from the m bar),
+    TimeState's projection is a fixed linear image of the new (t, u, v), and Numerics' t, exact
+    u and each method's u follow; moved back, Δt is 0.04 again."""
+    dt = DT_POSITION * CONTROLS["numerics"]["dt"]["step"]
+    before, got = ok(lo, "x.dt_before"), ok(lo, "x.dt_recalc")
+    assert got[ms(DT_CELL)] == got[num(NUM_L.cells["dt"])] == dt
+    p = default_params(m=M_POSITION / 10, dt=dt)
+    t = model.times(p.dt, ROWS)
+    u, v = model.motion(p.m, p.c, p.k, p.u0, p.v0, t)
+    tuv = np.array(got[TUV_SPAN], dtype=float)
+    np.testing.assert_allclose(tuv[:, 0], t, rtol=0, atol=1e-12 * t[-1])
+    np.testing.assert_allclose(tuv[:, 1], u, rtol=0, atol=1e-9 * np.abs(u).max())
+    np.testing.assert_allclose(tuv[:, 2], v, rtol=0, atol=1e-9 * np.abs(v).max())
+    xyz, xyz0 = np.array(got[XYZ_SPAN], dtype=float), np.array(before[XYZ_SPAN], dtype=float)
+    T, *_ = np.linalg.lstsq(tuv, xyz, rcond=None)
+    assert np.abs(tuv @ T - xyz).max() <= 1e-9 * np.abs(xyz).max()  # xyz = [t u v]·T
+    assert np.abs(xyz - xyz0).max() > 0.1 * np.abs(xyz0).max()  # and it moved
+    np.testing.assert_allclose(column(got[NUM_SPANS["t"]]), t, rtol=0, atol=1e-12 * t[-1])
+    np.testing.assert_allclose(column(got[NUM_SPANS["exact"]]), u, rtol=0, atol=1e-9 * np.abs(u).max())
+    for name, method in (("euler_u", model.euler), ("euler_cromer_u", model.euler_cromer),
+                         ("rk4_u", model.rk4)):
+        want = method(p.m, p.c, p.k, p.u0, p.v0, p.dt, ROWS).u
+        shown = column(got[NUM_SPANS[name]])
+        np.testing.assert_allclose(shown, want, rtol=0, atol=1e-9 * np.abs(want).max(), err_msg=name)
+        assert np.abs(shown - column(before[NUM_SPANS[name]])).max() > 0.01, name
+    back = ok(lo, "x.dt_back_read")
+    assert back[ms(DT_CELL)] == Params().dt
+    assert column([[r[0]] for r in back[TUV_SPAN]])[-1] == pytest.approx(model.times(Params().dt, ROWS)[-1])
 
 
 # -- the .xlsm: its VBA, the button, the macros ------------------------------------------------
@@ -638,9 +727,15 @@ def test_libreoffice_draws_the_scroll_bars_on_their_anchors(books, lo):
         boxes = np.array([rects[f"{sheet.name}!{bar.anchor}"] for bar in bars], dtype=float)
         left, top = boxes[:, 0].min(), boxes[:, 1].min()
         right, bottom = (boxes[:, 0] + boxes[:, 2]).max(), (boxes[:, 1] + boxes[:, 3]).max()
-        sx = (xs.max() + 1 - xs.min()) / (right - left)
-        sy = (ys.max() + 1 - ys.min()) / (bottom - top)
-        assert sx == pytest.approx(sy, rel=0.05), "the drawn region is not the anchors' shape"
+        width, height = xs.max() + 1 - xs.min(), ys.max() + 1 - ys.min()
+        sx, sy = width / (right - left), height / (bottom - top)
+        # one scale for both sides, read on the longer: the other side is then predicted, within
+        # 5 % or 2 pixels (a lone bar, Numerics' Δt, is ~8 px tall at 100 dpi on a page fitted to
+        # 34 columns: its anti-aliased edges are a pixel each, 25 % of its height)
+        s = sx if width >= height else sy
+        for side, px, length in (("width", width, right - left), ("height", height, bottom - top)):
+            assert abs(px - s * length) <= max(0.05 * s * length, 2), (
+                f"the drawn region is not the anchors' shape: {side} {px} px, {s * length:.1f} expected")
         covered = np.zeros_like(diff)
         for bar, (x, y, w, h) in zip(bars, boxes):
             x0 = int(round(xs.min() + (x - left) * sx))

@@ -25,6 +25,7 @@ from workbooks import TABLE_ROWS, build, cached, column_scales, formulas_of
 from xlbuild import model
 from xlbuild.charts import BLUE, ORANGE
 from xlbuild.layout import MASS_SPRING as L
+from xlbuild.layout import SHEETS
 from xlbuild.sheets import col_name
 
 REGIME_CASES = ["figure2", "undamped c=0", "critical exact m=1 c=2 k=1", "over c=3*sqrt(mk)",
@@ -49,15 +50,53 @@ def workbook(request, tmp_path_factory):
     return request.param, path, cached(path), formulas_of(path)
 
 
+NUMERICS = SHEETS["numerics"]
+METHODS = ("euler", "euler_cromer", "rk4")
+
+
+def cell_scales(sheet: str, values: dict[str, object]) -> dict[str, float]:
+    """Cell -> the scale a program's value is compared on: its column's largest magnitude
+    (workbooks.column_scales), but on Numerics (issue 15) the table's columns measured over the
+    table's rows only (not the inputs above them), and each method's error column and its
+    largest |error| (M5:O5) on the scale of the two u's it is the difference of: the method's
+    and MassSpring's exact u. A last-bit difference of the exact u between programs is ~1e-16
+    of u, while RK4's error itself can be 1e-10 of u (over- and critically damped), so measured
+    on its own scale it would charge the u's rounding to the error. The energy drifts M6:O6 are
+    quotients of two energies: relative."""
+    columns = column_scales(values)
+    out = {ref: columns.get(_column(ref), 0.0) for ref in values}
+    if sheet != NUMERICS.name:
+        return out
+    tab = NUMERICS.tables["table"]
+    inside = {ref: v for ref, v in values.items() if tab.first_row <= _row(ref) <= tab.last_row}
+    table = column_scales(inside)
+    for ref, v in values.items():  # the inputs and the summary: relative
+        number = isinstance(v, (int, float)) and not isinstance(v, bool)
+        out[ref] = table.get(_column(ref), 0.0) if ref in inside else abs(v) if number else 0.0
+    for name in METHODS:
+        u = max(table[tab.columns[f"{name}_u"]], table[tab.columns["exact"]])
+        for i in range(tab.rows):
+            out[tab.cell(f"{name}_error", i)] = u
+        out[NUMERICS.cells[f"max_error_{name}"]] = u
+    return out
+
+
+def _column(ref: str) -> str:
+    return ref.rstrip("0123456789")
+
+
+def _row(ref: str) -> int:
+    return int(ref[len(_column(ref)):])
+
+
 def _compare(program_values, stored, formulas, label):
     checked = 0
     for sheet, cells in formulas.items():
         got = as_cells(program_values[sheet])
         want_sheet = stored[sheet]
-        scale = column_scales(want_sheet)
+        scale = cell_scales(sheet, want_sheet)
         for ref, formula in cells.items():
             value, want = got.get(ref), want_sheet.get(ref)
-            col = ref.rstrip("0123456789")
             if isinstance(value, CellError) or isinstance(want, str) and want.startswith("#"):
                 assert value == "#N/A" and want == "#N/A" and _may_be_na(formula), (
                     f"{label} {sheet}!{ref} {formula}: program {value!r}, cached {want!r}")
@@ -67,7 +106,7 @@ def _compare(program_values, stored, formulas, label):
                 assert value == want, f"{label} {sheet}!{ref}: program {value!r}, cached {want!r}"
             else:
                 assert isinstance(value, float), f"{label} {sheet}!{ref}: {value!r}"
-                assert abs(value - want) <= 1e-9 * scale[col], (
+                assert abs(value - want) <= 1e-9 * scale[ref], (
                     f"{label} {sheet}!{ref} {formula}: program {value!r}, cached {want!r}")
             checked += 1
     return checked

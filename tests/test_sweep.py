@@ -144,6 +144,14 @@ def error_cells(rows) -> list[str]:
     return bad
 
 
+def col_index(name: str) -> int:
+    """'A' -> 0, the inverse of _col."""
+    index = 0
+    for ch in name:
+        index = index * 26 + ord(ch) - 64
+    return index - 1
+
+
 def _col(index: int) -> str:
     name, index = "", index + 1
     while index:
@@ -160,6 +168,28 @@ COLUMN_FLOOR = {(MS.name, MS.tables["vertices"].columns["x"]): SPRING["S"] / 2}
 # ω and β are compared on the scale ω₀, the period as the frequency 2π/T on the same scale.
 FREQUENCIES = {MS.cells["omega"], MS.cells["beta"]}
 PERIOD = MS.cells["period"]
+# Numerics (issue 15): each method's error column, and its largest |error| (M5:O5), is the
+# difference of two nearly equal u's, the method's and MassSpring's exact u (column B). A last-bit
+# difference of the exact u between programs is ~1e-16 of u, and RK4's error can itself be 1e-10
+# of u (over- and critically damped): measured on its own scale, the u's rounding would be
+# charged to the error. So those cells are measured on the scale of the u's they subtract. The
+# energy drifts (M6:O6) share columns with RK4's stages: quotients, measured relative to themselves.
+NUM = SHEETS["numerics"]
+NUM_TAB = NUM.tables["table"]
+METHODS = ("euler", "euler_cromer", "rk4")
+ERROR_OF = {NUM_TAB.columns[f"{n}_error"]: (NUM_TAB.columns[f"{n}_u"], NUM_TAB.columns["exact"])
+            for n in METHODS}
+SUMMARY_ERROR = {NUM.cells[f"max_error_{n}"]: NUM_TAB.columns[f"{n}_error"] for n in METHODS}
+DRIFTS = {NUM.cells[f"drift_{n}"] for n in METHODS}
+
+
+def numerics_scale(ref: str, scales: dict[int, float]) -> float:
+    """The scale of a number on Numerics (column index -> the column's scale in `scales`): its
+    column's, but an error's (and a largest |error|'s) is that of the u's it subtracts."""
+    col = SUMMARY_ERROR.get(ref, ref.rstrip("0123456789"))
+    if col in ERROR_OF:
+        return max(scales.get(col_index(c), 0.0) for c in (col, *ERROR_OF[col]))
+    return scales.get(col_index(col), 0.0)
 
 
 def differences_from_cache(rows, stored, p: dict) -> list[str]:
@@ -185,8 +215,11 @@ def differences_from_cache(rows, stored, p: dict) -> list[str]:
                     ok = isinstance(got, float) and abs(got - want) <= TOLERANCE * w0
                 elif sheet == MS.name and ref == PERIOD and isinstance(want, float):
                     ok = isinstance(got, float) and abs(2 * math.pi * (1 / got - 1 / want)) <= TOLERANCE * w0
+                elif sheet == NUM.name and ref in DRIFTS and isinstance(want, float):
+                    ok = isinstance(got, (int, float)) and abs(got - want) <= TOLERANCE * abs(want)
                 elif isinstance(want, float):
-                    ok = isinstance(got, (int, float)) and abs(got - want) <= TOLERANCE * scales[c]
+                    scale = numerics_scale(ref, scales) if sheet == NUM.name else scales[c]
+                    ok = isinstance(got, (int, float)) and abs(got - want) <= TOLERANCE * scale
                 elif want in (None, ""):
                     ok = got in (None, "")
                 else:
@@ -335,7 +368,7 @@ def test_formulas_engine_on_the_hardest_cases(sweep, formulas_results):
     failures = {}
     for name, got in formulas_results.items():
         p = SWEEP[name]
-        rows = {MS.name: _rows(got[MS.name.upper()]), TS.name: _rows(got[TS.name.upper()])}
+        rows = {sheet: _rows(got[sheet.upper()]) for sheet in (MS.name, TS.name, NUM.name)}
         bad = error_cells(rows)
         errors = errors_against_exact(rows, Reference(p), expected_regime(p))
         _record("formulas", name, errors)

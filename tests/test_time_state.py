@@ -425,14 +425,17 @@ def _blue_box(png: Path) -> tuple[int, int, int]:
 
 
 def test_chart_renders_the_helix_and_at_000_the_time_displacement_curve(workbooks):
-    """LibreOffice prints TimeState (page 2) with the curve in blue, no orange (flag 0). Seen
-    obliquely the helix fills a box of some height; at 0/0/0 it is the flat t-u curve."""
+    """LibreOffice prints TimeState (its sheet's page, the second) with the curve in blue, no
+    orange (flag 0). Seen obliquely the helix fills a box of some height; at 0/0/0 it is the
+    flat t-u curve."""
     boxes = {}
     for view in ("default", "0/0/0"):
         pages = ss.render_png(workbooks[view], ss.RENDER_DIR / "time_state")
-        assert len(pages) == 2
-        boxes[view] = _blue_box(pages[1])
-        assert ss.count_colour_pixels(pages[1], ORANGE) == 0
+        sheets = ss.sheet_names(workbooks[view])
+        assert len(pages) == len(sheets) == 3  # one page per sheet: MassSpring, TimeState, Numerics
+        page = pages[sheets.index(NAME)]
+        boxes[view] = _blue_box(page)
+        assert ss.count_colour_pixels(page, ORANGE) == 0
         assert boxes[view][0] > 100, (view, boxes[view])  # 80 dpi: a thin line, ~150-400 px
     (_, _, h), (_, w0, h0) = boxes["default"], boxes["0/0/0"]
     assert w0 > 3 * h0, "0/0/0: t against u, wider than tall"
