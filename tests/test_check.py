@@ -79,9 +79,29 @@ def corpus(tmp_path_factory):
     out["ω typed as a number"] = _edit(model, back / "omega-number.xlsx", put("omega", 6.997768359599349))
     sign = out["u: e^(+αt), a sign error in the exponent"]
     out["check cell edited"] = _edit(sign, back / "edited-check.xlsx", _set_check_u)
+    out["model uncapped"] = model_student(fin, ex, back / "model-uncapped.xlsx", cap=False)
+    unstable = Params(dt=UNSTABLE_DT)
+    fin5, ex5 = write(work / "finished5.xlsx", workbook.build(unstable)), \
+        write(work / "exercise5.xlsx", exercise.build(unstable))
+    out["capped, Δt where every method reaches the cap"] = model_student(fin5, ex5, back / "capped5.xlsx")
+    out["uncapped, Δt where every method reaches the cap"] = model_student(fin5, ex5, back / "uncapped5.xlsx",
+                                                                          cap=False)
+    out["an extra sheet"] = _edit(model, back / "extra-sheet.xlsx", lambda wb: wb.create_sheet("My notes"))
+    out["no Numerics sheet"] = _edit(model, back / "no-numerics.xlsx", _without_numerics)
     out["saved by LibreOffice as xlsx"] = _lo_copy(model, back / "lo-saved.xlsx", "xlsx", work)
     out["saved by LibreOffice as ods"] = _lo_copy(model, back / "lo-saved.ods", "ods", work)
     return back, out
+
+
+def _without_numerics(wb) -> None:
+    """The file as an exercise made before Numerics was: no Numerics sheet, Δt a number of its
+    own (now MassSpring's J7 is the Numerics Δt bar's)."""
+    wb.remove(wb[SHEETS["numerics"].name])
+    wb[MS.name][MS.cells["dt"]] = Params().dt
+
+
+UNSTABLE_DT = 0.5  # ω₀·Δt = 3.5 at figure 2's m, k: Euler, Euler–Cromer and RK4 all reach ±1E+100
+N = len(exercise.TASKS)
 
 
 def _set_check_u(wb) -> None:
@@ -117,11 +137,46 @@ def _failed(g) -> dict[str, grading.TaskResult]:
 
 
 @pytest.mark.parametrize("name", ["finished", "model", "model figure 3", "saved by LibreOffice as xlsx",
-                                  "saved by LibreOffice as ods"])
+                                  "saved by LibreOffice as ods", "model uncapped", "an extra sheet",
+                                  "capped, Δt where every method reaches the cap",
+                                  "uncapped, Δt where every method reaches the cap"])
 def test_right_workbooks_pass_every_task(graded, name):
+    """Every task right, the Numerics ones included, their steps capped at ±1E+100 or not; at
+    Δt = 0.5 s the methods reach the cap (the uncapped columns overflow to #NUM! further
+    down): the rows from there on are not judged."""
     g = graded[0][name]
     assert g is not None, f"{name} was not graded: {graded[1]}"
-    assert (g.score, g.max_score) == (8, 8), _failed(g)
+    assert (g.score, g.max_score) == (N, N), _failed(g)
+
+
+def test_the_unstable_files_really_reach_the_cap(corpus):
+    """The harness: at Δt = 0.5 s each method's u or v reaches ±1E+100 in the capped model
+    student's columns and goes far beyond it in the uncapped one's, which overflow to an error
+    somewhere, in LibreOffice (so the test above saw both)."""
+    from batch import libreoffice_batch
+
+    folder, files = corpus
+    nu = SHEETS["numerics"]
+    tab = nu.tables["table"]
+    capped, uncapped = libreoffice_batch([str(files[f"{kind}, Δt where every method reaches the cap"])
+                                          for kind in ("capped", "uncapped")])
+    overflowed = []
+    for method in grading.MARCHES.values():
+        spots = [tab.cell(f"{method}_{x}", i) for x in "uv" for i in range(tab.rows)]
+        assert max(abs(ss.cell(capped[nu.name], x)) for x in spots) == 1e100, method
+        mine = [ss.cell(uncapped[nu.name], x) for x in spots]
+        overflowed.append(any(isinstance(x, ss.CellError) for x in mine))
+        assert overflowed[-1] or max(mine) > 1e200, method
+    assert any(overflowed)
+
+
+def test_a_file_without_the_numerics_sheet_is_graded(graded):
+    """A workbook without Numerics (an exercise made before it) is graded: its MassSpring and
+    TimeState tasks right, the Numerics ones empty."""
+    g = graded[0]["no Numerics sheet"]
+    assert g is not None, graded[1]
+    failed = _failed(g)
+    assert set(failed) == set(grading.MARCHES) and {t.why for t in failed.values()} == {"is empty"}
 
 
 def test_the_empty_exercise_fails_every_task_as_empty(graded):
@@ -152,9 +207,21 @@ def test_the_feedback_names_the_likely_mistake(graded):
                                  ("u: the sin term's coefficient missing", "U", "no coefficient"),
                                  ("u: the sin term's coefficient not divided by ω", "U", "not divided by ω"),
                                  ("ω taken as √(k/m)", "OMEGA_ALPHA", "√(k/m)"),
-                                 ("v: u shifted by a row", "V", "u of the next row")):
+                                 ("v: u shifted by a row", "V", "u of the next row"),
+                                 ("euler: the acceleration's sign lost", "EULER", "wrong sign"),
+                                 ("euler: Δt without $, drifting on fill-down", "EULER", "on fill-down"),
+                                 ("euler-cromer: u from the v of the row above (plain Euler)", "EULER_CROMER",
+                                  "plain Euler"),
+                                 ("rk4: Δt in k2 where Δt/2 belongs", "RK4", "half step")):
         why = _failed(g[mistake])[task].why
         assert words in why, (mistake, why)
+    # a Numerics mistake's first wrong cell: the earliest row's (k2's own row, not u's next)
+    nu = SHEETS["numerics"].tables["table"]
+    for mistake, task, where in (("rk4: Δt in k2 where Δt/2 belongs", "RK4", nu.cell("rk4_k2", 0)),
+                                 ("euler-cromer: u from the v of the row above (plain Euler)", "EULER_CROMER",
+                                  nu.cell("euler_cromer_u", 1)),
+                                 ("euler: the acceleration's sign lost", "EULER", nu.cell("euler_v", 1))):
+        assert _failed(g[mistake])[task].cell == f"{SHEETS['numerics'].name}!{where}", mistake
 
 
 def test_a_formula_right_only_for_the_files_own_inputs_fails_on_the_checkers(graded):
@@ -235,7 +302,7 @@ def test_identity_comes_from_the_properties_even_when_renamed(returned_set):
     got = {g.file.name: g for g in done}
     assert got["my homework.xlsx"].student.id == "A2" and got["my homework.xlsx"].student.email == "joao@x.pt"
     assert set(_failed(got["my homework.xlsx"])) == {"V"}
-    assert got["A1 original.xlsx"].student.id == "A1" and got["A1 original.xlsx"].score == 8
+    assert got["A1 original.xlsx"].student.id == "A1" and got["A1 original.xlsx"].score == N
     impostor = got[by_id["A1"]["file"]]
     assert impostor.student.id == "A3"
     assert any("A1's file" in f and "prepared for A3" in f for f in impostor.flags), impostor.flags
@@ -256,7 +323,7 @@ def test_the_cli_writes_the_gradebooks_and_feedback(returned_set, tmp_path, caps
         rows = list(csv.reader(f))
     assert rows[0] == ["ID number", "Email address", "Assignment: Spring (Real)", "Feedback"]
     grades = {r[0]: r for r in rows[1:]}
-    assert grades["A2"][1] == "joao@x.pt" and float(grades["A2"][2]) == 7
+    assert grades["A2"][1] == "joao@x.pt" and float(grades["A2"][2]) == N - 1
     texts = {p.name: p.read_text(encoding="utf-8") for p in (tmp_path / "fb").iterdir()}
     a2 = next(t for n, t in texts.items() if n.startswith("A2"))
     assert "V" in a2 and MS.name in a2
@@ -336,7 +403,7 @@ def test_the_worker_runs_without_xlbuild(tmp_path):
 
 def test_the_cli_on_good_files_and_the_hostile_corpus(corpus, tmp_path):
     """`xlbuild check` on a folder of two right workbooks and the hostile corpus: the right
-    ones graded 8/8, each hostile file refused with its one line, exit 1; the Workbook_Open
+    ones graded every task right, each hostile file refused with its one line, exit 1; the Workbook_Open
     macro never ran; the XXE file's secret is nowhere in any output; a bounded time."""
     folder, files = corpus
     mixed = tmp_path / "inbox"
@@ -348,7 +415,7 @@ def test_the_cli_on_good_files_and_the_hostile_corpus(corpus, tmp_path):
     marker = outside / "macro-ran.txt"
     shutil.copy(files["model"], mixed / "good-model.xlsx")
     shutil.copy(files["saved by LibreOffice as ods"], mixed / "good-lo.ods")
-    hostile.macro_xlsm(mixed, marker)  # valid: graded (it is no exercise of ours: 0/8), never run
+    hostile.macro_xlsm(mixed, marker)  # valid: graded (it is no exercise of ours: no task right), never run
     want = {
         hostile.zip_bomb(mixed).name: "too large",
         hostile.zip_bomb_lying(mixed).name: "zip bomb",
@@ -378,7 +445,7 @@ def test_the_cli_on_good_files_and_the_hostile_corpus(corpus, tmp_path):
         assert len(mine) == 1 and words in mine[0], (name, mine)
     data = json.loads((tmp_path / "r.json").read_text(encoding="utf-8"))
     scores = {Path(g["file"]).name: g["score"] for g in data["graded"]}
-    assert scores["good-model.xlsx"] == 8 and scores["good-lo.ods"] == 8, scores
+    assert scores["good-model.xlsx"] == N and scores["good-lo.ods"] == N, scores
     assert {Path(u["file"]).name for u in data["unchecked"]} == set(want)
     assert not marker.exists(), "the Workbook_Open macro ran"
     outputs = [r.stdout, r.stderr, *(p.read_text(encoding="utf-8", errors="replace")

@@ -29,7 +29,7 @@ from xlbuild.layout import MASS_SPRING as MS
 from xlbuild.layout import SHEETS
 from xlbuild.params import Params
 
-TS, TK = SHEETS["time_state"], SHEETS["tasks"]
+TS, TK, NU = SHEETS["time_state"], SHEETS["tasks"], SHEETS["numerics"]
 TAB, TASKS = MS.tables["table"], TK.tables["table"]
 NAMES = [t.name for t in exercise.TASKS]
 # the tasks whose cells read another task's: ω and α feed u and v; t, u, v the projection
@@ -57,6 +57,8 @@ def books(tmp_path_factory):
     out["empty over"] = write(folder / "empty-over.xlsx", exercise.build(Params(c=107.1)))
     out["empty coarse"] = write(folder / "empty-coarse.xlsx", exercise.build(Params(dt=0.1)))
     out["tasks U"] = write(folder / "tasks-u.xlsx", exercise.build(Params(), exercise.choose("U")[0]))
+    out["tasks numerics"] = write(folder / "tasks-numerics.xlsx",
+                                  exercise.build(Params(), exercise.choose("euler,Euler_Cromer,RK4")[0]))
     for name, p in STUDENTS.items():
         slug = re.sub(r"\W+", "-", name)
         fin = write(folder / f"finished-{slug}.xlsx", workbook.build(Params(**p)))
@@ -64,7 +66,17 @@ def books(tmp_path_factory):
         out[f"student {name}"] = model_student(fin, ex, folder / f"student-{slug}.xlsx")
     for i, (name, (edit, _)) in enumerate(MISTAKES.items()):
         out[f"mistake {name}"] = model_student(fin2, out["empty"], folder / f"mistake{i}.xlsx", edit)
+    out["uncapped figure2"] = model_student(fin2, out["empty"], folder / "uncapped.xlsx", cap=False)
+    fin, ex = (write(folder / f"{kind}-unstable.xlsx", build(UNSTABLE))
+               for kind, build in (("finished", workbook.build), ("exercise", exercise.build)))
+    out["capped unstable"] = model_student(fin, ex, folder / "capped-unstable.xlsx")
+    out["uncapped unstable"] = model_student(fin, ex, folder / "uncapped-unstable.xlsx", cap=False)
     return out
+
+
+# Δt = 0.5 s at figure 2's m, k: ω₀·Δt = 3.5, where all three methods grow to the cap
+UNSTABLE = Params(dt=0.5)
+MARCHES = ["EULER", "EULER_CROMER", "RK4"]
 
 
 @pytest.fixture(scope="module")
@@ -88,10 +100,11 @@ def gnumeric(books):
 
 
 def test_every_task_has_a_named_check_cell(books):
-    """CHECK_<TASK> for each of the eight tasks, on the Tasks sheet's check column."""
+    """CHECK_<TASK> for each of the eleven tasks, on the Tasks sheet's check column."""
     wb = openpyxl.load_workbook(books["empty"])
     names = {n: d.attr_text for n, d in wb.defined_names.items()}
-    assert NAMES == ["OMEGA_ALPHA", "TIME", "U", "V", "SPRING", "ANIMATION", "ROTATION", "PROJECTION"]
+    assert NAMES == ["OMEGA_ALPHA", "TIME", "U", "V", "SPRING", "ANIMATION", "ROTATION", "PROJECTION",
+                     "EULER", "EULER_CROMER", "RK4"]
     for i, name in enumerate(NAMES):
         assert names[f"CHECK_{name}"] == f"{TK.name}!{absolute(TASKS.cell('check', i))}"
 
@@ -99,6 +112,8 @@ def test_every_task_has_a_named_check_cell(books):
 @pytest.mark.parametrize("program", ["LibreOffice", "Gnumeric"])
 def test_empty_exercise_has_no_error_cell_and_every_check_empty(lo, gnumeric, program):
     got = (lo if program == "LibreOffice" else gnumeric)
+    if program == "LibreOffice":  # the Numerics columns empty: what reads them computes with 0
+        assert not error_cells(got["tasks numerics"]), error_cells(got["tasks numerics"])[:5]
     for name in ("empty", "empty over"):
         assert not error_cells(got[name]), (name, error_cells(got[name])[:5])
         assert all(_blank(v) for v in checks_of(got[name][TK.name]).values()), checks_of(got[name][TK.name])
@@ -107,7 +122,8 @@ def test_empty_exercise_has_no_error_cell_and_every_check_empty(lo, gnumeric, pr
 def test_empty_exercise_caches_what_libreoffice_computes(books, lo):
     """Every cached value of the exercise (the empty cells read as 0 by what refers to them)
     equals LibreOffice's recalculation, the --tasks subset's too."""
-    cases = (("empty", {}), ("empty over", dict(c=107.1)), ("tasks U", {}), ("empty coarse", dict(dt=0.1)))
+    cases = (("empty", {}), ("empty over", dict(c=107.1)), ("tasks U", {}), ("empty coarse", dict(dt=0.1)),
+             ("tasks numerics", {}))
     for name, p in cases:
         bad = differences_from_cache(lo[name], stored_values(books[name]), {**vars(Params()), **p})
         assert not bad, (name, bad[:5])
@@ -119,6 +135,27 @@ def test_model_student_passes_every_check_in_libreoffice(lo, student):
     assert not error_cells(got), error_cells(got)[:5]
     assert checks_of(got[TK.name]) == dict.fromkeys(NAMES, 1.0)
     assert cell(got[TK.name], TK.cells["done"]) == len(NAMES)
+
+
+@pytest.mark.parametrize("student", ["uncapped figure2", "capped unstable", "uncapped unstable"])
+def test_the_numerics_checks_pass_with_or_without_the_cap(lo, student):
+    """The cap MAX(-1E+100,MIN(1E+100,…)) is optional: a model student's Numerics columns
+    without it pass, and at Δt = 0.5 s, where every method reaches ±1E+100 (the uncapped
+    columns overflow to #NUM! further down), both pass: rows past the cap are not judged."""
+    got = lo[student]
+    assert {n: v for n, v in checks_of(got[TK.name]).items() if n in MARCHES} == dict.fromkeys(MARCHES, 1.0)
+    tab = NU.tables["table"]
+    columns = {m: [cell(got[NU.name], tab.cell(f"{m.lower()}_{x}", i)) for x in "uv" for i in range(tab.rows)]
+               for m in MARCHES}
+    errors = {m: any(isinstance(x, str) for x in col) for m, col in columns.items()}
+    tops = {m: max(abs(x) for x in col if not isinstance(x, str)) for m, col in columns.items()}
+    if student == "capped unstable":
+        assert not error_cells(got), error_cells(got)[:5]
+        assert tops == dict.fromkeys(MARCHES, model.CAP), tops  # the cap reached
+    elif student == "uncapped unstable":  # beyond the cap, and overflowed to #NUM! somewhere
+        assert all(errors[m] or tops[m] > 1e200 for m in MARCHES) and any(errors.values()), (errors, tops)
+    else:
+        assert not error_cells(got), error_cells(got)[:5]
 
 
 def test_moving_the_bar_changed_the_inputs(lo):
@@ -171,6 +208,26 @@ def test_tasks_take_along_what_would_break(tmp_path):
     assert r.returncode == 0 and "takes U, V, PROJECTION along" in r.stderr, r.stderr
 
 
+def test_the_numerics_tasks_take_nothing_along(books, lo, tmp_path):
+    """--tasks EULER,EULER_CROMER,RK4: only the ten Numerics columns empty (what reads them,
+    the errors, energies and summary, computes with 0 and shows no error: the test above); their
+    checks empty, every other ✓, cached and in LibreOffice; the CLI takes the names in any case."""
+    chosen, added = exercise.choose("euler,Euler_Cromer,RK4")
+    assert [t.name for t in chosen] == MARCHES and added == ()
+    ws = openpyxl.load_workbook(books["tasks numerics"])[NU.name]
+    tab = NU.tables["table"]
+    cols = [n for n in tab.columns if n.endswith(("_u", "_v")) or n.startswith("rk4_k")]
+    assert len(cols) == 10
+    assert all(ws[tab.cell(n, i)].value is None for n in cols for i in (0, 1, tab.rows - 1))
+    assert ws[tab.cell("euler_error", 5)].value and ws[TAB.cell("u", 5)].value is None  # u: another sheet
+    want = {n: (EMPTY if n in MARCHES else 1.0) for n in NAMES}
+    cached = openpyxl.load_workbook(books["tasks numerics"], data_only=True)[TK.name]
+    assert {n: cached[TASKS.cell("check", i)].value or EMPTY for i, n in enumerate(NAMES)} == want
+    assert {n: EMPTY if _blank(v) else v for n, v in checks_of(lo["tasks numerics"][TK.name]).items()} == want
+    r = run(tmp_path, "--exercise", "--tasks", "rk4,Euler")
+    assert r.returncode == 0 and "along" not in r.stderr, r.stderr
+
+
 def test_coarse_step_says_so(lo):
     note = exercise.TEXTS["coarse"]
     assert cell(lo["empty coarse"][TK.name], TK.cells["coarse"]) == note
@@ -179,14 +236,17 @@ def test_coarse_step_says_so(lo):
 
 def test_no_part_of_the_exercise_holds_the_answer(books):
     """Neither eq. 13's formula (the finished u and v formulas) nor any value of u or v other
-    than the start (u₀, v₀, t = 0) appears in any part of the package: sheets, charts' caches,
-    shared strings."""
+    than the start (u₀, v₀, t = 0), exact or marched by a Numerics method, appears in any part
+    of the package: sheets, charts' caches, shared strings."""
     finished = workbook.build(Params())[0]
     u_text, v_text = (finished.content(TAB.cell(n, 5))[1:] for n in ("u", "v"))
     p = Params()
     t = model.times(p.dt, TAB.rows)
     u, v = model.motion(p.m, p.c, p.k, p.u0, p.v0, t)
-    secret = {f"{x:.9g}" for x in list(u[1:]) + list(v[1:]) if abs(x) > 1e-9}
+    methods = (model.euler, model.euler_cromer, model.rk4)
+    marches = [f(p.m, p.c, p.k, p.u0, p.v0, p.dt, TAB.rows) for f in methods]
+    marched = [x for march in marches for col in (march.u, march.v) for x in col[1:]]
+    secret = {f"{x:.9g}" for x in list(u[1:]) + list(v[1:]) + marched if abs(x) > 1e-9}
     with zipfile.ZipFile(books["empty"]) as z:
         for name in z.namelist():
             text = z.read(name).decode("utf-8", "replace")

@@ -26,11 +26,13 @@ from xlbuild import untrusted
 from xlbuild.layout import SHEETS
 from xlbuild.untrusted import Package, Refused, find, inspect
 
-MS, TS = SHEETS["mass_spring"].name, SHEETS["time_state"].name
+MS, TS, NU = (SHEETS[k].name for k in ("mass_spring", "time_state", "numerics"))
+BOOK = (MS, TS, NU)  # the sheets of an xlbuild workbook, in order
 SECRET = "XXE-SECRET-7f3a9c41"
 IDENTITY = {"xlbuild.student_id": "a/b 7", "xlbuild.student_name": "Inês Côrte-Real",
             "xlbuild.seed": "20240917"}
-FAST_S = 1.0  # each inspect, hostile or not
+FAST_S = 3.0  # each inspect, hostile or not: ~0.3 s alone; a hang guard with room for a loaded
+# 2-core machine (streaming, not reading a sheet whole, is test_bombs_are_refused_in_little_memory's)
 
 
 @pytest.fixture(scope="module")
@@ -101,11 +103,11 @@ def timed(path: Path) -> Package | Refused:
 # -- valid files ------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("key, kind, sheets", [
-    ("xlsx", "xlsx", (MS, TS)),
-    ("xlsm", "xlsm", (MS, TS)),
-    ("exercise", "xlsx", (MS, TS, SHEETS["tasks"].name)),
-    ("macro", "xlsm", (MS, TS)),  # a Workbook_Open macro: a valid workbook, never run
-    ("zip64", "xlsx", (MS, TS)),  # every size in zip64 fields
+    ("xlsx", "xlsx", BOOK),
+    ("xlsm", "xlsm", BOOK),
+    ("exercise", "xlsx", (*BOOK, SHEETS["tasks"].name)),
+    ("macro", "xlsm", BOOK),  # a Workbook_Open macro: a valid workbook, never run
+    ("zip64", "xlsx", BOOK),  # every size in zip64 fields
 ])
 def test_xlbuild_files_pass(corpus, key, kind, sheets):
     got = timed(corpus[key])
@@ -114,7 +116,7 @@ def test_xlbuild_files_pass(corpus, key, kind, sheets):
 
 def test_classset_file_gives_its_student(corpus):
     got = timed(corpus["classset"])
-    assert isinstance(got, Package) and got.kind == "xlsx" and got.sheets == (MS, TS)
+    assert isinstance(got, Package) and got.kind == "xlsx" and got.sheets == BOOK
     assert got.properties == {"xlbuild.student_id": "s1", "xlbuild.student_name": "Ada", "xlbuild.seed": "0"}
     assert timed(corpus["identity"]).properties == IDENTITY  # a slash, accents, an 8-digit seed
 
@@ -124,7 +126,7 @@ def test_ods_saved_by_libreoffice_keeps_the_identity(corpus):
     as meta:value-type="float", text unchanged) and adds docProps/app.xml's AppVersion."""
     got = timed(corpus["ods"])
     assert isinstance(got, Package), got
-    assert (got.kind, got.sheets) == ("ods", (MS, TS))
+    assert (got.kind, got.sheets) == ("ods", BOOK)
     assert got.properties == {**IDENTITY, "AppVersion": "12.0000"}
     content = zipfile.ZipFile(corpus["ods"]).read("content.xml")
     assert b'table:number-rows-repeated="10' in content  # trailing empty rows to 1,048,576: not held rows
@@ -137,7 +139,7 @@ def test_files_saved_by_other_programs_pass(corpus, key, kind):
     (Gnumeric's .ods adds its own user-defined properties)."""
     got = timed(corpus[key])
     assert isinstance(got, Package), got
-    assert (got.kind, got.sheets) == (kind, (MS, TS))
+    assert (got.kind, got.sheets) == (kind, BOOK)
     assert {k: got.properties.get(k) for k in IDENTITY} == IDENTITY
 
 
@@ -151,8 +153,24 @@ def test_ods_with_the_documents_own_macros_passes(corpus):
         assert b"Workbook_Open" in z.read("Basic/VBAProject/ThisWorkbook.xml")
         assert b"location=document" in z.read("content.xml")
     got = timed(corpus["macro_ods"])
-    assert isinstance(got, Package) and (got.kind, got.sheets) == ("ods", (MS, TS)), got
+    assert isinstance(got, Package) and (got.kind, got.sheets) == ("ods", BOOK), got
     assert not corpus["marker"].exists()
+
+
+MARGIN = 10  # a real file passes with each size limit this many times smaller
+SIZE_LIMITS = ("MAX_FILE_BYTES", "MAX_ENTRIES", "MAX_TOTAL_BYTES", "MAX_ENTRY_BYTES", "MAX_ROWS", "MAX_CELLS",
+               "MAX_ELEMENTS")
+
+
+@pytest.mark.parametrize("key", ["identity", "exercise", "ods", "libreoffice_xlsx", "gnumeric_ods"])
+def test_real_files_pass_with_a_tenth_of_each_size_limit(corpus, key, monkeypatch):
+    """The workbook grew a sheet (Numerics: ~9,000 more cells); a returned file, the finished
+    workbook of a class set as the fullest, still passes comfortably: with every size limit
+    (file, entries, bytes, rows, cells, XML elements) divided by MARGIN."""
+    for name in SIZE_LIMITS:
+        monkeypatch.setattr(untrusted, name, getattr(untrusted, name) // MARGIN)
+    got = timed(corpus[key])
+    assert isinstance(got, Package), got
 
 
 def test_renamed_files_keep_their_content(corpus, tmp_path):

@@ -125,4 +125,4 @@ def build(params: Params | None = None, tasks: tuple[Task, ...] = TASKS, axes=No
     ts = time_state.build(ms.params, ms, empty["time_state"])
     nu = numerics.build(ms.params, ms, empty["numerics"])
     nu.axes = ms.axes
-    return [ms, ts, nu, tasks_sheet.build(ms, ts, tasks)]
+    return [ms, ts, nu, tasks_sheet.build(ms, ts, nu, tasks)]

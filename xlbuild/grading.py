@@ -27,7 +27,7 @@ class TaskResult:
     """One task of one file: passed or not, and if not, the first wrong cell ('MassSpring!C14')
     and the likely mistake in plain words."""
 
-    task: str  # an exercise task name: OMEGA_ALPHA, TIME, U, V, SPRING, ANIMATION, ROTATION, PROJECTION
+    task: str  # an exercise task name: OMEGA_ALPHA, TIME, U, …, PROJECTION, EULER, EULER_CROMER, RK4
     passed: bool
     cell: str | None = None
     why: str = ""
@@ -74,7 +74,7 @@ class Unchecked:
 
 # -- judging one file -------------------------------------------------------------------------
 
-MS, TS = SHEETS["mass_spring"], SHEETS["time_state"]
+MS, TS, NU = SHEETS["mass_spring"], SHEETS["time_state"], SHEETS["numerics"]
 RTOL, ATOL = 1e-7, 1e-12  # of a block's largest |value|: a right formula differs by ~1e-15
 INPUTS = ("m", "c", "k", "u0", "v0", "dt")
 ANGLES = ("theta_v", "theta_u", "theta_t")
@@ -229,21 +229,51 @@ def formula_problem(task: Task, book, want: Expected) -> TaskResult | None:
 
 
 def judge(task: Task, got: dict[str, list[list]], want: Expected) -> TaskResult:
-    """A task's values against xlbuild's own for the same inputs."""
+    """A task's values against xlbuild's own for the same inputs. A Numerics method's rows are
+    judged up to the first where xlbuild's u or v reached the cap (±1E+100): from there on, a
+    column with the cap and one without it differ (or overflow to #NUM!), and neither is wrong.
+    Its first wrong cell is the earliest row's (a stage's mistake shows in its own row first)."""
+    limit = _march_limit(task, want)
+    found = []
     for sheet, span in places(task):
-        spots = _cells(span)
+        spots = [p for p in _cells(span) if limit is None or p[0] < limit]
         wrong = _first_wrong(got.get(sheet, {}), [want.values[sheet].get(p) for p in spots], spots)
         if wrong is not None:
-            r, c, why = wrong
-            return TaskResult(task.name, False, f"{sheet}!{cell(r, c)}",
-                              likely(task.name, got.get(sheet, {}), spots, want.inputs) or why)
-    return TaskResult(task.name, True)
+            found.append((wrong, sheet, spots))
+            if limit is None:
+                break
+    if not found:
+        return TaskResult(task.name, True)
+    (r, c, why), sheet, spots = min(found, key=lambda f: f[0][0]) if limit is not None else found[0]
+    spots = [p for p in spots if p[1] == c]
+    return TaskResult(task.name, False, f"{sheet}!{cell(r, c)}",
+                      likely(task.name, got.get(sheet, {}), spots, want.inputs) or why)
+
+
+MARCHES = {"EULER": "euler", "EULER_CROMER": "euler_cromer", "RK4": "rk4"}  # task -> its method
+
+
+def _march_limit(task: Task, want: Expected) -> int | None:
+    """For a Numerics method's task, the first (zero-based) row not judged: the first where
+    xlbuild's u or v is at the cap, else the row after the table; None for any other task."""
+    method = MARCHES.get(task.name)
+    if method is None:
+        return None
+    tab, grid = NU.tables["table"], want.values[NU.name]
+    cols = [col_index(tab.columns[f"{method}_{x}"]) for x in ("u", "v")]
+    for i in range(tab.rows):
+        r = tab.first_row - 1 + i
+        if any(abs(_number(grid.get((r, c))) or 0.0) >= model.CAP for c in cols):
+            return r
+    return tab.first_row - 1 + tab.rows
 
 
 def likely(task: str, got: dict, spots: list[tuple[int, int]], inputs: Inputs) -> str | None:
     """The mistake of the catalogue the wrong values match, in plain words, if one does: each
     mistake's own values computed from the same inputs (under-damped motion only)."""
     p = inputs.params
+    if task in MARCHES:
+        return _likely_march(task, got, spots, p)
     if model.regime(p.m, p.c, p.k) != model.UNDER:
         return None
     values = [_number(got.get(spot)) for spot in spots]
@@ -285,6 +315,65 @@ def _mistakes(task: str, p: Params, spots: list[tuple[int, int]], n: int):
         u, _ = model.motion(p.m, p.c, p.k, p.u0, p.v0, model.times(p.dt, n + 1))
         yield "likely_shifted", u[1:]
         yield "likely_u", u[:-1]
+
+
+def _likely_march(task: str, got: dict, spots: list[tuple[int, int]], p: Params) -> str | None:
+    """The catalogue mistake a Numerics column's values match (its rows below the cap)."""
+    tab = NU.tables["table"]
+    names = {col_index(c): n for n, c in tab.columns.items()}
+    column = names.get(spots[0][1]) if spots else None
+    mine = np.array([_number(got.get(spot)) if _number(got.get(spot)) is not None else np.nan
+                     for spot in spots])
+    rows = [r - (tab.first_row - 1) for r, _ in spots]
+    for name, theirs in _march_mistakes(task, p, tab.rows):
+        if column not in theirs:
+            continue
+        x = theirs[column][rows]
+        keep = np.isfinite(mine) & (np.abs(x) < model.CAP)
+        if keep.sum() < 2:
+            continue
+        scale = max(float(np.max(np.abs(x[keep]))), 1e-300)
+        if np.max(np.abs(mine[keep] - x[keep])) <= 1e-6 * scale:
+            return WHY[name]
+    return None
+
+
+def _march_mistakes(task: str, p: Params, rows: int):
+    """(text key, {column name: values}) for a Numerics task's catalogue mistakes, each
+    marched as a student's wrong formula marches it (capped)."""
+    m, c, k, u0, v0, dt = p.m, p.c, p.k, p.u0, p.v0, p.dt
+    if task == "EULER":
+        march = model.euler(-m, c, k, u0, v0, dt, rows)  # a = +(c·v + k·u)/m: the sign lost
+        yield "likely_acceleration_sign", {"euler_u": march.u, "euler_v": march.v}
+    elif task == "EULER_CROMER":
+        march = model.euler(m, c, k, u0, v0, dt, rows)  # u from the v of the row above
+        yield "likely_explicit", {"euler_cromer_u": march.u, "euler_cromer_v": march.v}
+    elif task == "RK4":
+        for steps in ((dt, dt / 2), (dt / 2, dt), (dt, dt)):  # Δt where k2's, k3's half step belongs
+            yield "likely_full_step", _rk4_with(m, c, k, u0, v0, dt, rows, *steps)
+
+
+def _rk4_with(m, c, k, u0, v0, dt, rows, h2, h3) -> dict[str, np.ndarray]:
+    """RK4's columns (capped) with steps h2 in the second stage, h3 in the third (Δt/2 both is
+    RK4): k2 = a(u + h2·v, v + h2·k1), k3 = a(u + h3·(v + h·k1), v + h3·k2)."""
+    h = dt / 2
+
+    def a(u, v):
+        return -(c * v + k * u) / m
+
+    out = {n: np.zeros(rows) for n in ("rk4_u", "rk4_v", "rk4_k1", "rk4_k2", "rk4_k3", "rk4_k4")}
+    u, v = u0, v0
+    with np.errstate(all="ignore"):
+        for i in range(rows):
+            k1 = a(u, v)
+            k2 = a(u + h2 * v, v + h2 * k1)
+            k3 = a(u + h3 * (v + h * k1), v + h3 * k2)
+            k4 = a(u + dt * (v + h * k2), v + dt * k3)
+            for n, x in zip(out, (u, v, k1, k2, k3, k4)):
+                out[n][i] = x
+            u, v = (model.capped(u + dt * (v + dt / 6 * (k1 + k2 + k3))),
+                    model.capped(v + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)))
+    return out
 
 
 def judge_inputs(book, want: Expected, values, failed: frozenset[str] = frozenset(),
@@ -340,7 +429,8 @@ def _first_wrong(rows, want: list, places: list[tuple[int, int]]) -> tuple[int, 
     return None
 
 
-PARAMETER_CELLS = {(lay.name, rc(a)) for lay in (MS, TS) for a in lay.cells.values()}
+PARAMETER_CELLS = {(lay.name, rc(a)) for lay in (MS, TS) for a in lay.cells.values()} | {
+    (NU.name, rc(NU.cells[n])) for n in ("m", "c", "k", "u0", "v0", "dt", "omega_dt", "half")}
 DRIFT_ROWS = 6  # a reference that moves on fill-down moves from the fill's first row on
 
 

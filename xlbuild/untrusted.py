@@ -43,23 +43,25 @@ from xml.parsers import expat
 
 from .layout import SHEETS
 
-MAX_FILE_BYTES = 20_000_000  # a returned file (xlbuild's workbooks are ~230 kB)
-MAX_ENTRIES = 2000  # zip entries (ours: 34; an .ods from LibreOffice: ~35)
+MAX_FILE_BYTES = 20_000_000  # a returned file (xlbuild's workbooks are ~130-530 kB)
+MAX_ENTRIES = 2000  # zip entries (ours: ~42; an .ods from LibreOffice: ~43)
 MAX_CENTRAL_BYTES = 2_000_000  # the zip's central directory (ours: ~3 kB), checked before it is read
 MAX_TOTAL_BYTES = 100_000_000  # all entries, uncompressed
-MAX_ENTRY_BYTES = 50_000_000  # one entry, uncompressed (ours: sheet1.xml ~0.7 MB, content.xml ~2.4 MB)
+MAX_ENTRY_BYTES = 50_000_000  # one entry, uncompressed (ours: sheet3.xml ~0.9 MB, content.xml ~4.7 MB)
 MAX_RATIO = 200  # uncompressed / compressed, for an entry above RATIO_FLOOR (ours: below 20)
 RATIO_FLOOR = 1_000_000  # smaller entries may compress as well as they like
 MAX_SMALL_PART = 4_000_000  # [Content_Types].xml, .rels, workbook.xml, custom.xml, meta.xml, manifest
 MAX_ROWS = 100_000  # rows a sheet may declare or hold (ours: 513)
-MAX_CELLS = 500_000  # non-empty cells in all sheets (ours: ~8,000)
-MAX_ELEMENTS = 1_000_000  # XML elements in all the sheets, in content.xml, in styles.xml (ours: <40,000)
-MAX_SHEETS = 1000  # sheets a workbook.xml may list (ours: 2 or 3)
+MAX_CELLS = 500_000  # non-empty cells in all sheets (ours: ~17,000 with Numerics)
+MAX_ELEMENTS = 1_000_000  # XML elements in all the sheets, in content.xml, in styles.xml (ours: ~51,000)
+MAX_SHEETS = 1000  # sheets a workbook.xml may list (ours: 3 or 4)
 MAX_DEPTH = 1000  # XML nesting kept on a stack (content.xml)
 MAX_SHOWN = 60  # characters of anything from the file a message may echo
 CHUNK = 64 * 1024  # bytes inflated (and fed to a parser) at a time
 
 SUFFIXES = (".xlsx", ".xlsm", ".ods")
+# Numerics is not required: a file without it (an exercise made before it) is still graded, its
+# tasks read as empty; any other sheet a student adds is let be
 REQUIRED_SHEETS = (SHEETS["mass_spring"].name, SHEETS["time_state"].name)
 
 OLE_MAGIC = b"\xd0\xcf\x11\xe0\xa1\xb1\x1a\xe1"
