@@ -338,3 +338,21 @@ def test_formulas_engine_agrees_on_the_checks(books):
             v = sol[f"'[{path.name}]{TK.name.upper()}'!{TASKS.cell('check', i)}"].value[0, 0]
             got[task] = EMPTY if v in ("", None) or str(v) == "empty" else float(v)
         assert got == want, (name, got)
+
+
+@pytest.mark.parametrize("inputs", [{}, dict(m=1.9, c=0.4, k=51, u0=-1, v0=3)])
+def test_the_exercises_charts_have_the_finished_workbooks_axes(tmp_path, inputs):
+    """The exercise's charts are drawn over cells that are empty (0) at first; their fixed axes
+    are the finished workbook's, so each curve a student fills in appears on its chart (the
+    energy axis was 0–1 J and TimeState's 1e-302 wide while they were taken from the zeros)."""
+    from charts_xml import charts
+
+    p = Params(**inputs)
+    finished, task_file = tmp_path / "finished.xlsx", tmp_path / "exercise.xlsx"
+    finished.write_bytes(workbook.package(workbook.build(p)))
+    task_file.write_bytes(exercise.package(exercise.build(p)))
+    want, got = charts(finished), charts(task_file)
+    assert set(got) == set(want) and len(want) == 7
+    for title in want:
+        assert got[title]["axes"] == want[title]["axes"], title
+        assert got[title]["plot_layout"] == want[title]["plot_layout"], title

@@ -18,6 +18,7 @@ from .address import cell, col_index, rc
 from .exercise import BY_NAME, TASKS, Task
 from .layout import SHEETS
 from .params import ParameterError, Params, check, printable
+from .sheets import numerics
 from .sheets import tasks as tasks_sheet
 from .texts import TEXT
 
@@ -250,7 +251,7 @@ def judge(task: Task, got: dict[str, list[list]], want: Expected) -> TaskResult:
                       likely(task.name, got.get(sheet, {}), spots, want.inputs) or why)
 
 
-MARCHES = {"EULER": "euler", "EULER_CROMER": "euler_cromer", "RK4": "rk4"}  # task -> its method
+MARCHES = {method.upper(): method for method in numerics.METHODS}  # task -> its method
 
 
 def _march_limit(task: Task, want: Expected) -> int | None:
@@ -348,7 +349,7 @@ def _march_mistakes(task: str, p: Params, rows: int):
     elif task == "EULER_CROMER":
         march = model.euler(m, c, k, u0, v0, dt, rows)  # u from the v of the row above
         yield "likely_explicit", {"euler_cromer_u": march.u, "euler_cromer_v": march.v}
-    elif task == "RK4":
+    elif MARCHES.get(task) == "rk4":
         for steps in ((dt, dt / 2), (dt / 2, dt), (dt, dt)):  # Δt where k2's, k3's half step belongs
             yield "likely_full_step", _rk4_with(m, c, k, u0, v0, dt, rows, *steps)
 

@@ -70,7 +70,6 @@ def add(workbook, worksheet, sheet) -> None:
 
     _spring_chart(workbook, worksheet, sheet)
 
-    total = sheet.energy.total
     energy = _chart(workbook, CHARTS["energy"], dict(PLOT, height=0.64))  # room for the legend below
     energy.set_legend({"position": "bottom", "font": {"size": 8}})
     for name, col, colour in ((CHARTS["kinetic"], "kinetic", "#2CA02C"),
@@ -78,7 +77,10 @@ def add(workbook, worksheet, sheet) -> None:
                               (CHARTS["total"], "energy", "#000000")):
         energy.add_series(line_series(sheet, span("t"), span(col), colour, name))
     energy.set_x_axis(axis(CHARTS["t_axis"], 0, ax.t_max, nice_bound(ax.t_max / 5)))
-    e_max = symmetric_bound(1.1 * float(total[0]))  # the energy never exceeds its start
+    # the energy never exceeds its start; the finished table's, so that the exercise's axis
+    # (its u and v empty, 0 at first) holds the students' curve too
+    p, u, v = sheet.params, sheet.u, sheet.v
+    e_max = symmetric_bound(1.1 * float(0.5 * p.m * v[0] * v[0] + 0.5 * p.k * u[0] * u[0]))
     energy.set_y_axis(axis(CHARTS["e_axis"], 0, e_max, tick_step(e_max)))
     _insert(worksheet, energy, "energy")
 

@@ -53,9 +53,10 @@ def energy_bounds(exact: np.ndarray, energies: list[np.ndarray]) -> tuple[float,
 
 
 def add(workbook, worksheet, sheet) -> None:
-    """Insert the two charts of `sheet` (a NumericsSheet), axes fixed from its values."""
+    """Insert the two charts of `sheet` (a NumericsSheet), axes fixed from the finished
+    workbook's values (an exercise's are the same: its curves appear as they are filled in)."""
     tab, ms_tab = L.tables["table"], MS.tables["table"]
-    ax = (sheet.axes or Axes()).resolve(sheet.params, float(sheet.t[-1]))
+    ax = (sheet.axes or Axes()).resolve(sheet.params, sheet.t_end)
 
     u = _chart(workbook, CHARTS["numerics_u"])
     u.add_series(_exact(line_series(sheet, tab.span("t"), tab.span("exact"), BLUE, CHARTS["exact"])))
@@ -64,7 +65,7 @@ def add(workbook, worksheet, sheet) -> None:
     u.set_y_axis(axis(CHARTS["u_axis"], -ax.u_max, ax.u_max, tick_step(ax.u_max)))
     insert(worksheet, u, L.cells["chart"], PLACES["u"])
 
-    lo, hi = energy_bounds(sheet.exact_energy, [m.energy for m in sheet.marches.values()])
+    lo, hi = energy_bounds(sheet.finished_energy, [m.energy for m in sheet.finished.values()])
     e = _chart(workbook, CHARTS["numerics_energy"])
     exact = _exact(line_series(SHEETS["mass_spring"].name, ms_tab.span("t"), ms_tab.span("energy"),
                                BLUE, CHARTS["exact"]))

@@ -85,8 +85,7 @@ def equal_scale_bounds(sheet):
     The bounds are whole multiples of one round step around the curve and the axes drawn; the
     plot area gets the aspect ratio of the two ranges, so a unit is as long on x' as on y'.
     """
-    xs = [*sheet.projection[:, 0], *sheet.axis_projection[:, 0]]
-    ys = [*sheet.projection[:, 1], *sheet.axis_projection[:, 1]]
+    xs, ys = list(sheet.drawn[:, 0]), list(sheet.drawn[:, 1])  # the finished curve's and axes
     lo_x, hi_x, lo_y, hi_y = min(xs), max(xs), min(ys), max(ys)
     pad = 0.03 * max(hi_x - lo_x, hi_y - lo_y, 1e-300)
     lo_x, hi_x, lo_y, hi_y = lo_x - pad, hi_x + pad, lo_y - pad, hi_y + pad

@@ -43,10 +43,13 @@ class NumericsSheet(Sheet):
     u and energy it is compared with, and the summary's values."""
 
     params: Params
-    marches: dict[str, model.March]  # by method: "euler", "euler_cromer", "rk4"
-    t: np.ndarray
+    marches: dict[str, model.March]  # by method ("euler", "euler_cromer", "rk4"), as held
+    t: np.ndarray  # MassSpring's t as its cells hold it (0 where the exercise left it empty)
     exact: np.ndarray  # MassSpring's u as its cells hold it
     exact_energy: np.ndarray
+    finished: dict[str, model.March]  # the methods and the exact energy of the finished workbook:
+    finished_energy: np.ndarray  # the charts' axes, so a student's filled-in curves appear on them
+    t_end: float
     max_error: dict[str, float | str]
     drift: dict[str, float | str]
     unstable: bool
@@ -66,10 +69,10 @@ def build(p: Params, mass_spring: MassSpringSheet, empty: frozenset[str] = froze
     _inputs(sh, p)
     held = mass_spring.held
     rows = tab.rows
-    marches = {"euler": model.euler(p.m, p.c, p.k, p.u0, p.v0, p.dt, rows),
-               "euler_cromer": model.euler_cromer(p.m, p.c, p.k, p.u0, p.v0, p.dt, rows),
-               "rk4": model.rk4(p.m, p.c, p.k, p.u0, p.v0, p.dt, rows)}
-    marches = {name: _held(march, name, p, empty) for name, march in marches.items()}
+    finished = {"euler": model.euler(p.m, p.c, p.k, p.u0, p.v0, p.dt, rows),
+                "euler_cromer": model.euler_cromer(p.m, p.c, p.k, p.u0, p.v0, p.dt, rows),
+                "rk4": model.rk4(p.m, p.c, p.k, p.u0, p.v0, p.dt, rows)}
+    marches = {name: _held(march, name, p, empty) for name, march in finished.items()}
     exact_energy = mass_spring.energy.total
     _table(sh, p, held.t, held.u, marches, empty)
     max_error, drift = _summary(sh, held.u, marches)
@@ -79,8 +82,12 @@ def build(p: Params, mass_spring: MassSpringSheet, empty: frozenset[str] = froze
     for name, column in L.constants["names"].items():
         first, last = tab.cell(column, 0), tab.cell(column, rows - 1)
         sh.defined_names[name] = f"{NAME}!{absolute(first)}:{absolute(last)}"
+    u, v = mass_spring.u, mass_spring.v  # the finished table's
     return sh.result(NumericsSheet, params=p, marches=marches, t=held.t, exact=held.u,
-                     exact_energy=exact_energy, max_error=max_error, drift=drift, unstable=unstable)
+                     exact_energy=exact_energy, finished=finished,
+                     finished_energy=0.5 * p.m * v * v + 0.5 * p.k * u * u,
+                     t_end=float(mass_spring.t[-1]), max_error=max_error, drift=drift,
+                     unstable=unstable)
 
 
 def _inputs(sh: Sheet, p: Params) -> None:

@@ -32,7 +32,7 @@ from ..layout import MASS_SPRING as MS
 from ..layout import SHEETS
 from . import Sheet
 from .mass_spring import MassSpringSheet
-from .numerics import NumericsSheet
+from .numerics import CAP, METHODS, NumericsSheet
 from .time_state import ArrayFormula, TimeStateSheet, block
 
 L = SHEETS["tasks"]
@@ -480,7 +480,6 @@ def projection(ms: MassSpringSheet, ts: TimeStateSheet, pr: Parameters) -> Check
 # MAX(-1E+100,MIN(1E+100,…)) and one without it both pass. A row's error elsewhere fails
 # (IFERROR → 1 in the row's residual).
 
-CAP = "1E+100"  # the finished sheet's cap (sheets/numerics.py), as the formulas write it
 CAP_VALUE = float(CAP)
 
 
@@ -655,7 +654,7 @@ def _march(method: str):
     return check
 
 
-MARCHES = {"EULER": _march("euler"), "EULER_CROMER": _march("euler_cromer"), "RK4": _march("rk4")}
+MARCHES = {method.upper(): _march(method) for method in METHODS}  # EULER, EULER_CROMER, RK4
 
 
 CHECKS = {"OMEGA_ALPHA": omega_alpha, "TIME": time_column, "U": displacement, "V": velocity,

@@ -55,6 +55,7 @@ class TimeStateSheet(Sheet):
     projection: np.ndarray  # [x' y' z'] at every row
     axis_points: np.ndarray  # the t, u, v axes' ends and their projection
     axis_projection: np.ndarray
+    drawn: np.ndarray  # x', y', z' of the finished curve and axes: what the chart's bounds hold
     flag: int
     now: float
 
@@ -202,9 +203,17 @@ def build(p: Params, mass_spring: MassSpringSheet, empty: frozenset[str] = froze
     if "projection" in empty:
         projection = np.zeros_like(projection)
     _animated_copy(sh, mass_spring, projection)
+    # the chart's bounds from the finished workbook's curve and axes: an exercise's t, u, v, T or
+    # projection are empty (0) at first, and its chart must hold the students' curve once filled
+    T_done = mmult(mmult(matrix("Rv", angles[0]), matrix("Ru", angles[1])), matrix("Rt", angles[2]))
+    done = np.column_stack([mass_spring.t, mass_spring.u, mass_spring.v])
+    ends = points.copy()
+    ends[1, 0] = t_end
+    drawn = np.vstack([mmult(mmult(done, S), T_done), mmult(mmult(ends, S), T_done)])
     return sh.result(TimeStateSheet, angles=tuple(angles), scale=s, T=T, S=S,
                      projection=projection, axis_points=points,
-                     axis_projection=axis_projection, flag=mass_spring.flag, now=mass_spring.now)
+                     axis_projection=axis_projection, flag=mass_spring.flag, now=mass_spring.now,
+                     drawn=drawn)
 
 
 def _todo(sh: Sheet, first: str, rows: int, cols: int) -> None:
