@@ -21,13 +21,12 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import exact
-import formulas
 import numpy as np
 import openpyxl
 import pytest
 from batch import gnumeric_batch, libreoffice_batch
-from spreadsheets import CellError, cell, parse_ref, require_programs, stored_values
-from workbooks import recalculate
+from spreadsheets import CellError, cell, require_programs, stored_values
+from workbooks import formulas_rows, recalculate
 
 from xlbuild.layout import SHEETS
 from xlbuild.params import Params
@@ -164,23 +163,6 @@ def numbers(rows, name: str) -> np.ndarray:
 def inputs_held(rows) -> dict:
     """m, c, k, u₀, v₀, Δt as Numerics holds them (its copies of MassSpring's inputs)."""
     return {n: cell(rows, N.cells[n]) for n in ("m", "c", "k", "u0", "v0", "dt")}
-
-
-def formulas_rows(cells: dict[str, object]) -> list[list]:
-    """`formulas`' {'C13': value} as rows from A1 (XlError as CellError, "" as empty)."""
-    grid = {}
-    for ref, v in cells.items():
-        if isinstance(v, formulas.functions.XlError) or str(v).startswith("#"):
-            v = CellError(str(v))
-        elif isinstance(v, (np.floating, np.integer, int, float)) and not isinstance(v, bool):
-            v = float(v)
-        elif isinstance(v, str) and v == "":
-            v = None
-        grid[parse_ref(ref)] = v
-    rows = [[None] * (max(c for _, c in grid) + 1) for _ in range(max(r for r, _ in grid) + 1)]
-    for (r, c), v in grid.items():
-        rows[r][c] = v
-    return rows
 
 
 def with_name_probes(src: Path, dst: Path) -> Path:

@@ -29,13 +29,11 @@ from fractions import Fraction
 from pathlib import Path
 
 import exact
-import formulas
-import numpy as np
 import pytest
 from batch import gnumeric_batch, libreoffice_batch
-from spreadsheets import CellError, cell, parse_ref, require_programs, stored_values
+from spreadsheets import CellError, cell, require_programs, stored_values
 from sweep_cases import REPRODUCERS, SWEEP
-from workbooks import recalculate
+from workbooks import formulas_rows, recalculate
 
 from xlbuild.layout import MASS_SPRING as MS
 from xlbuild.layout import SHEETS
@@ -347,28 +345,11 @@ def formulas_results(engine, sweep):
     return out
 
 
-def _rows(cells: dict[str, object]) -> list[list]:
-    """formulas' {'C13': value} as rows from A1, XlError as CellError."""
-    grid: dict[tuple[int, int], object] = {}
-    for ref, v in cells.items():
-        if isinstance(v, formulas.functions.XlError) or str(v).startswith("#"):
-            v = CellError(str(v))
-        elif isinstance(v, (np.floating, np.integer, int, float)) and not isinstance(v, bool):
-            v = float(v)
-        elif isinstance(v, str) and v == "":
-            v = None
-        grid[parse_ref(ref)] = v
-    rows = [[None] * (max(c for _, c in grid) + 1) for _ in range(max(r for r, _ in grid) + 1)]
-    for (r, c), v in grid.items():
-        rows[r][c] = v
-    return rows
-
-
 def test_formulas_engine_on_the_hardest_cases(sweep, formulas_results):
     failures = {}
     for name, got in formulas_results.items():
         p = SWEEP[name]
-        rows = {sheet: _rows(got[sheet.upper()]) for sheet in (MS.name, TS.name, NUM.name)}
+        rows = {sheet: formulas_rows(got[sheet.upper()]) for sheet in (MS.name, TS.name, NUM.name)}
         bad = error_cells(rows)
         errors = errors_against_exact(rows, Reference(p), expected_regime(p))
         _record("formulas", name, errors)

@@ -62,3 +62,25 @@ def recalculate(engine, inputs: dict[str, float]) -> dict[str, dict[str, object]
             continue
         out.setdefault(sheet.strip("'"), {})[cell] = v.value[0, 0]
     return out
+
+
+def formulas_rows(cells: dict[str, object]) -> list[list]:
+    """`formulas`' {'C13': value} of one sheet as rows from A1, as the programs' readers give
+    them: XlError as CellError, numbers as float, "" as empty."""
+    import numpy as np
+    from formulas.functions import XlError
+    from spreadsheets import CellError, parse_ref
+
+    grid = {}
+    for ref, v in cells.items():
+        if isinstance(v, XlError) or str(v).startswith("#"):
+            v = CellError(str(v))
+        elif isinstance(v, (np.floating, np.integer, int, float)) and not isinstance(v, bool):
+            v = float(v)
+        elif isinstance(v, str) and v == "":
+            v = None
+        grid[parse_ref(ref)] = v
+    rows = [[None] * (max(c for _, c in grid) + 1) for _ in range(max(r for r, _ in grid) + 1)]
+    for (r, c), v in grid.items():
+        rows[r][c] = v
+    return rows
