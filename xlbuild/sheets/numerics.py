@@ -74,7 +74,7 @@ def build(p: Params, mass_spring: MassSpringSheet, empty: frozenset[str] = froze
                 "rk4": model.rk4(p.m, p.c, p.k, p.u0, p.v0, p.dt, rows)}
     marches = {name: _held(march, name, p, empty) for name, march in finished.items()}
     exact_energy = mass_spring.energy.total
-    _table(sh, p, held.t, held.u, marches, empty)
+    _table(sh, held.t, held.u, marches, empty)
     max_error, drift = _summary(sh, held.u, marches)
     unstable = any(m.capped for m in marches.values())
     sh.scientific.extend(tab.span(n) for n in tab.columns if _style(n) == "numerics")
@@ -108,12 +108,13 @@ def _inputs(sh: Sheet, p: Params) -> None:
 
 def _held(march: model.March, name: str, p: Params, empty: frozenset[str]) -> model.March:
     """The method's table as its cells hold it: the student's empty columns read as 0, and the
-    energy and stages computed from what is held."""
+    energy and RK4's stages computed from what is held."""
     u = np.zeros_like(march.u) if f"table.{name}_u" in empty else march.u
     v = np.zeros_like(march.v) if f"table.{name}_v" in empty else march.v
     if u is march.u and v is march.v:
         return march
-    return model.March(u, v, 0.5 * p.m * v * v + 0.5 * p.k * u * u, march.stages)
+    return model.March(u, v, 0.5 * p.m * v * v + 0.5 * p.k * u * u,
+                       _stages(p, u, v) if march.stages else ())
 
 
 def cap(expression: str) -> str:
@@ -164,7 +165,7 @@ def _formulas() -> dict[str, str]:
     return out
 
 
-def _table(sh: Sheet, p: Params, t: np.ndarray, exact: np.ndarray, marches: dict[str, model.March],
+def _table(sh: Sheet, t: np.ndarray, exact: np.ndarray, marches: dict[str, model.March],
            empty: frozenset[str]) -> None:
     """The rows: t and the exact u copied from MassSpring, then each method's columns; a
     method's first row is u₀ and v₀ (RK4's stages are computed in every row); a column the
@@ -176,10 +177,7 @@ def _table(sh: Sheet, p: Params, t: np.ndarray, exact: np.ndarray, marches: dict
         values[f"{name}_u"], values[f"{name}_v"] = march.u, march.v
         values[f"{name}_error"] = march.u - exact
         values[f"{name}_energy"] = march.energy
-    rk4 = marches["rk4"]
-    if any(f"table.{n}" in empty for n in ("rk4_u", "rk4_v")):  # the stages read what is held
-        rk4 = model.March(rk4.u, rk4.v, rk4.energy, _stages(p, rk4))
-    values.update(zip(STAGES, rk4.stages))
+    values.update(zip(STAGES, marches["rk4"].stages))
     sh.column_widths.update(_widths(values))
     first = {f"{name}_{x}": L.ref(f"{x}0") for name in METHODS for x in ("u", "v")}
     index = {n: col_index(c) for n, c in tab.columns.items()}
@@ -220,12 +218,11 @@ def _widths(values: dict[str, np.ndarray]) -> dict[str, float]:
     return out
 
 
-def _stages(p: Params, march: model.March) -> tuple[np.ndarray, ...]:
+def _stages(p: Params, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, ...]:
     """RK4's stages from u and v as the cells hold them (the student's empty columns as 0),
     in the formulas' order."""
     m, c, k, dt = p.m, p.c, p.k, p.dt
     h = dt / 2
-    u, v = march.u, march.v
 
     def a(u_, v_):
         return -(c * v_ + k * u_) / m
