@@ -10,6 +10,7 @@ point of each task (1 right, 0 wrong, "" empty), not anything the checks compute
 from __future__ import annotations
 
 import re
+import tomllib
 import zipfile
 from pathlib import Path
 
@@ -29,6 +30,8 @@ from xlbuild.layout import MASS_SPRING as MS
 from xlbuild.layout import SHEETS
 from xlbuild.params import Params
 
+TASK_TEXTS = tomllib.loads((Path(__file__).resolve().parents[1] / "templates" / "lang" / "en.toml")
+                           .read_text(encoding="utf-8"))["tasks"]
 TS, TK, NU = SHEETS["time_state"], SHEETS["tasks"], SHEETS["numerics"]
 TAB, TASKS = MS.tables["table"], TK.tables["table"]
 NAMES = [t.name for t in exercise.TASKS]
@@ -229,7 +232,7 @@ def test_the_numerics_tasks_take_nothing_along(books, lo, tmp_path):
 
 
 def test_coarse_step_says_so(lo):
-    note = exercise.TEXTS["coarse"]
+    note = TASK_TEXTS["coarse"]
     assert cell(lo["empty coarse"][TK.name], TK.cells["coarse"]) == note
     assert cell(lo["empty"][TK.name], TK.cells["coarse"]) in (None, "")
 

@@ -28,8 +28,8 @@ from oletools.olevba import VBA_Parser
 from spreadsheets import cell, require_programs, stored_values, uno_python
 from test_sweep import differences_from_cache, error_cells
 
-from xlbuild import layout
-from xlbuild.address import offset
+from xlbuild import layout, workbook
+from xlbuild.address import col_name, offset
 from xlbuild.params import Params
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -51,7 +51,10 @@ def test_the_paper_cells():
               "D7": "α=", "I4": "u₀=", "I5": "v₀=", "I6": "Time discretization", "I7": "Δt=",
               "B9": "t=", "B12": "t", "C12": "u(t)", "D12": "v(t)", "K11": "Geometry Spring",
               "K13": "L0=", "K21": "u=", "M12": "n", "N12": "x", "O12": "y"}
-    assert {c: MS.labels[c] for c in labels} == labels
+    sheet = workbook.build()[0]  # the English workbook: its symbols and words
+    built = {f"{col_name(x.col)}{x.row + 1}": x.content for x in sheet.cells if isinstance(x.content, str)}
+    built = {c: v for c, v in built.items() if c in labels}
+    assert built == labels
     table = MS.tables["table"]
     assert (table.header_row, table.first_row, table.last_row) == (12, 13, 513)
     assert [table.span(n) for n in ("t", "u", "v", "anim_u", "anim_state_u", "anim_state_v")] == [
@@ -161,8 +164,8 @@ def _build(product: Path, out: Path, *args: str) -> Path:
 SHORT = [("rows = 501\n", "rows = 301\n")]
 ENERGY_MOVED = [
     ('kinetic = "Q"\npotential = "R"\nenergy = "S"', 'kinetic = "AO"\npotential = "AP"\nenergy = "AQ"'),
-    ('Q11 = "Energy (beyond the paper)"\nQ12 = "½mv²"\nR12 = "½ku²"\nS12 = "total"',
-     'AO11 = "Energy (beyond the paper)"\nAO12 = "½mv²"\nAP12 = "½ku²"\nAQ12 = "total"'),
+    ('Q12 = "½mv²"\nR12 = "½ku²"', 'AO12 = "½mv²"\nAP12 = "½ku²"'),
+    ('energy = "Q11"\ntotal = "S12"', 'energy = "AO11"\ntotal = "AQ12"'),
     ('label_left = ["B3", "I3", "I6", "K11", "K12", "Q3", "Q11"]',
      'label_left = ["B3", "I3", "I6", "K11", "K12", "Q3", "AO11"]'),
 ]

@@ -25,12 +25,11 @@ from pathlib import Path
 
 import numpy as np
 
-from . import model, output, variants
+from . import model, output, texts, variants
 from .address import col_name
 from .layout import MASS_SPRING
 from .params import ParameterError, Params, shown
 from .roster import Roster, Student
-from .texts import TEXT
 
 MANIFEST, KEY = "manifest.csv", "key.csv"
 ERRORS = ("#DIV/0!", "#NUM!", "#VALUE!", "#REF!", "#NAME?", "#NULL!")  # #N/A is a chart gap
@@ -44,22 +43,26 @@ class ClassSetError(ParameterError):
 @dataclass(frozen=True)
 class Order:
     """What the teacher asks for: the roster, the seed and config the parameters are drawn
-    from, and the workbook kind (the exercise's task names, or None for the finished one)."""
+    from, the workbook kind (the exercise's task names, or None for the finished one), and the
+    workbooks' language (a roster's lang column overrides it per student)."""
 
     roster: Roster
     seed: int
     config: variants.Config
     tasks: tuple[str, ...] | None = None
     macros: bool = False
+    lang: str = "en"
 
 
 @dataclass(frozen=True)
 class Variant:
-    """One student's workbook: the parameters it is built with and its file name in DIR."""
+    """One student's workbook: the parameters it is built with, its file name in DIR and its
+    language."""
 
     student: Student
     params: Params
     file: str
+    lang: str = "en"
 
 
 @dataclass(frozen=True)
@@ -73,6 +76,7 @@ class Job:
     tasks: tuple[str, ...] | None
     macros: bool
     path: str
+    lang: str = "en"
 
 
 @dataclass(frozen=True)
@@ -120,7 +124,13 @@ def plan(order: Order) -> tuple[Variant, ...]:
     for s in order.roster.students:
         where = f"roster row {s.row} (id {shown(s.id)})"
         drawn = variants.draw(order.seed, s.id, order.config)
-        p = variants.with_overrides(drawn, {k.casefold(): v for k, v in s.columns.items()}, where)
+        own = {k.casefold(): v for k, v in s.columns.items()}
+        p = variants.with_overrides(drawn, own, where)
+        lang = (own.get("lang") or "").strip() or order.lang
+        try:
+            texts.check_lang(lang, "column lang")
+        except texts.LanguageError as e:
+            raise ClassSetError(f"{where}: {e}") from None
         trouble = variants.problems(p, order.config)
         if trouble:
             raise ClassSetError(f"{where}: {trouble[0]}")
@@ -128,16 +138,16 @@ def plan(order: Order) -> tuple[Variant, ...]:
         if name.casefold() in taken:  # only a hash collision: ids are unique, even by case
             raise ClassSetError(f"{where}: its file {name} is row {taken[name.casefold()]}'s too")
         taken[name.casefold()] = s.row
-        out.append(Variant(s, p, name))
+        out.append(Variant(s, p, name, lang))
     return tuple(out)
 
 
-def prepared_for(student: Student) -> str:
-    """The visible "Prepared for …" line."""
+def prepared_for(student: Student, words: texts.Texts = texts.EN) -> str:
+    """The visible "Prepared for …" line, in the language of `words`."""
     name = _shown_name(student.name)
-    texts = TEXT["class"]
-    return texts["prepared_for"].format(name=name, id=student.id) if name else \
-        texts["prepared_for_id"].format(id=student.id)
+    said = words["class"]
+    return said["prepared_for"].format(name=name, id=student.id) if name else \
+        said["prepared_for_id"].format(id=student.id)
 
 
 def _shown_name(name: str) -> str:
@@ -155,12 +165,13 @@ def build_one(job: Job) -> str:
     workbook with an error value in any cell."""
     from . import exercise, workbook
 
+    words = texts.load(job.lang)
     if job.tasks is None:
-        sheets = workbook.build(job.params)
+        sheets = workbook.build(job.params, texts=words)
     else:
-        sheets = exercise.build(job.params, tuple(exercise.BY_NAME[n] for n in job.tasks))
+        sheets = exercise.build(job.params, tuple(exercise.BY_NAME[n] for n in job.tasks), texts=words)
     student = Student(job.student_id, job.name, "", 0)
-    sheets[0].put(MASS_SPRING.cells["prepared_for"], prepared_for(student), style="identity")
+    sheets[0].put(MASS_SPRING.cells["prepared_for"], prepared_for(student, words), style="identity")
     bad = _error_cells(sheets)
     if bad:
         raise ClassSetError(f"id {shown(job.student_id)}: the workbook would show {bad[0]}")
@@ -203,7 +214,7 @@ def write(order: Order, folder: str | os.PathLike,
     try:
         os.chmod(tmp, 0o777 & ~output.umask())  # mkdtemp's 0o700, widened as a new folder would be
         jobs = [Job(v.params, v.student.id, v.student.name, order.seed, order.tasks, order.macros,
-                    os.fspath(tmp / v.file)) for v in chosen]
+                    os.fspath(tmp / v.file), v.lang) for v in chosen]
         sums = _run(jobs, tick, workers)
         _write_csv(tmp / MANIFEST, *manifest(order, chosen, sums))
         _write_csv(tmp / KEY, *key(chosen, order.config.key_times))
@@ -296,7 +307,8 @@ def _swap(tmp: Path, final: Path) -> None:
 # -- manifest and key -------------------------------------------------------------------------
 
 INPUT_COLUMNS = ("m", "c", "k", "u0", "v0", "dt")
-MANIFEST_COLUMNS = ("id", "name", "email", "file", "sha256", *INPUT_COLUMNS, "seed", "tasks")
+MANIFEST_COLUMNS = ("id", "name", "email", "file", "sha256", *INPUT_COLUMNS, "seed", "tasks", "lang")
+READ_COLUMNS = MANIFEST_COLUMNS[:-1]  # a manifest from before issue 16 has no lang column
 
 
 def manifest(order: Order, chosen, sums) -> tuple[list[str], list[list[str]]]:
@@ -308,7 +320,7 @@ def manifest(order: Order, chosen, sums) -> tuple[list[str], list[list[str]]]:
         s = v.student
         rows.append([s.id, s.name, s.email, v.file, digest,
                      *(number(getattr(v.params, n)) for n in INPUT_COLUMNS), str(order.seed),
-                     ",".join(order.tasks or ()), *(s.columns.get(h, "") for h in extra)])
+                     ",".join(order.tasks or ()), v.lang, *(s.columns.get(h, "") for h in extra)])
     return [*MANIFEST_COLUMNS, *extra], rows
 
 
@@ -383,6 +395,6 @@ def read_manifest(path: str | os.PathLike) -> list[dict[str, str]]:
     with open(path, encoding="utf-8-sig", newline="") as f:
         rows = list(csv.reader(f))
     header = [_uncell(h) for h in rows[0]]
-    if tuple(header[:len(MANIFEST_COLUMNS)]) != MANIFEST_COLUMNS:
+    if tuple(header[:len(READ_COLUMNS)]) != READ_COLUMNS:
         raise ValueError(f"{path}: not an xlbuild manifest")
     return [dict(zip(header, (_uncell(v) for v in row))) for row in rows[1:]]

@@ -179,10 +179,10 @@ def main(argv: list[str] | None = None) -> int:
 def _unstable(sheets) -> str:
     """'Euler is', 'Euler and RK4 are', …: the methods of the Numerics sheet that reached the cap."""
     from .sheets.numerics import NumericsSheet
-    from .texts import CHARTS
+    from .texts import EN
 
     nu = next((s for s in sheets if isinstance(s, NumericsSheet)), None)
-    names = [CHARTS[name] for name, march in (nu.marches.items() if nu else ()) if march.capped]
+    names = [EN["charts"][name] for name, march in (nu.marches.items() if nu else ()) if march.capped]
     if not names:
         return ""
     listed = names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]

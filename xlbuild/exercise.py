@@ -2,8 +2,9 @@
 tasks left for the students to fill in, and a Tasks sheet whose self-checks test properties the
 right answer must have (paper section 1, stages 4-5: the students build it themselves).
 
-The tasks, their order and texts are templates/exercise.toml's; their cells are named there and
-placed by templates/layout.toml; the checks are sheets/tasks.py's.
+The tasks and their order are templates/exercise.toml's, their texts templates/lang/<code>.toml's
+[tasks]; their cells are named in exercise.toml and placed by templates/layout.toml; the checks
+are sheets/tasks.py's.
 """
 from __future__ import annotations
 
@@ -12,18 +13,16 @@ from dataclasses import dataclass
 
 from .layout import SHEETS
 from .params import TEMPLATES, Params
+from .texts import EN, Texts
 
 
 @dataclass(frozen=True)
 class Task:
-    """One task: its stable name, the layout names of its cells, and what the Tasks sheet says."""
+    """One task: its stable name and the layout names of its cells (what the Tasks sheet says of
+    it is texts.Texts.task's, in the workbook's language)."""
 
     name: str
-    title: str
     cells: tuple[str, ...]  # "mass_spring.omega", "mass_spring.table.u", "time_state.rotation"
-    what: str
-    hint: str
-    check: str
 
     @property
     def defined_name(self) -> str:
@@ -31,20 +30,19 @@ class Task:
         return f"CHECK_{self.name}"
 
 
-def _load() -> tuple[tuple[Task, ...], dict[str, str]]:
+def _load() -> tuple[Task, ...]:
     with open(TEMPLATES / "exercise.toml", "rb") as f:
         raw = tomllib.load(f)
-    tasks = tuple(Task(t["name"], t["title"], tuple(t["cells"]), t["what"], t["hint"], t["check"])
-                  for t in raw["task"])
+    tasks = tuple(Task(t["name"], tuple(t["cells"])) for t in raw["task"])
     for task in tasks:
         for name in task.cells:
             sheet, _, rest = name.partition(".")
             if sheet not in SHEETS or not rest:
                 raise ValueError(f"exercise.toml: task {task.name}: no sheet in {name!r}")
-    return tasks, raw["sheet"]
+    return tasks
 
 
-TASKS, TEXTS = _load()
+TASKS = _load()
 BY_NAME = {t.name: t for t in TASKS}
 
 # A task whose finished formulas would turn an error on another task's empty cells is left empty
@@ -111,16 +109,17 @@ def macro(sheets: list) -> str:
     return text.format_map({"ms": ms.name, "helper": bar.link, "last": bar.max})
 
 
-def build(params: Params | None = None, tasks: tuple[Task, ...] = TASKS, axes=None) -> list:
+def build(params: Params | None = None, tasks: tuple[Task, ...] = TASKS, axes=None,
+          texts: Texts = EN) -> list:
     """The exercise's sheets: MassSpring, TimeState and Numerics with the tasks' cells empty,
-    then Tasks."""
+    then Tasks, in `texts`' language."""
     from . import charts
     from .sheets import mass_spring, numerics, time_state
     from .sheets import tasks as tasks_sheet
 
     params = params or Params()
     empty = empty_cells(tasks)
-    ms = mass_spring.build(params, empty["mass_spring"])
+    ms = mass_spring.build(params, empty["mass_spring"], texts=texts)
     ms.axes = axes or charts.Axes()
     ts = time_state.build(ms.params, ms, empty["time_state"])
     nu = numerics.build(ms.params, ms, empty["numerics"])

@@ -23,14 +23,14 @@ from . import exercise
 from .classset import csv_cell, file_name
 from .grading import Graded, Student, Unchecked
 from .output import write_atomic
-from .texts import TEXT
+from .texts import EN
 
 FORMATS = ("plain", "moodle", "canvas")
 NAME_WIDTH = 24  # terminal columns of a name (or an id) in the table
 FEEDBACK_CUT = 500  # characters of the one-line feedback in a Moodle gradebook
 TEXT_CUT = 300  # characters of one stranger's text (a reason, a flag) in a feedback text
 PASSED, FAILED, MISSING = "✓", "✗", "·"
-SAY = TEXT["feedback"]  # the feedback's sentences, templates/lang/en.toml
+SAY = EN["feedback"]  # the feedback's sentences, templates/lang/en.toml
 CANVAS_IDENTITY = ("Student", "ID", "SIS User ID", "SIS Login ID", "Section")
 POINTS_POSSIBLE = "    Points Possible"  # as Canvas's own export spells it, leading spaces included
 
@@ -94,7 +94,7 @@ def _pad(text: str, width: int) -> str:
 def _title(task: str) -> str:
     """'V, the velocity v(t)': a task's name with the exercise's title for it, if it has one."""
     known = exercise.BY_NAME.get(task)
-    return f"{_plain(task, 60)}, {known.title}" if known else _plain(task, 60)
+    return f"{_plain(task, 60)}, {EN.task(task).title}" if known else _plain(task, 60)
 
 
 def _task_columns(graded: list[Graded], tasks: tuple[str, ...] = ()) -> list[str]:

@@ -20,7 +20,7 @@ from .layout import SHEETS
 from .params import ParameterError, Params, check, printable
 from .sheets import numerics
 from .sheets import tasks as tasks_sheet
-from .texts import TEXT
+from .texts import EN
 
 
 @dataclass(frozen=True)
@@ -211,7 +211,7 @@ def expected(inputs: Inputs) -> Expected:
 # the tasks whose cells read another task's (for its own cells, every task reads the inputs)
 READS = {"U": ("OMEGA_ALPHA", "TIME"), "V": ("OMEGA_ALPHA", "TIME"), "SPRING": ("TIME", "U"),
          "ANIMATION": ("TIME", "U", "V"), "PROJECTION": ("TIME", "U", "V", "ROTATION")}
-WHY = TEXT["grading"]  # the words of each verdict, templates/lang/en.toml
+WHY = EN["grading"]  # the words of each verdict, templates/lang/en.toml
 ONLY_OWN = WHY["own_only"]
 
 

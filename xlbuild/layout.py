@@ -37,12 +37,15 @@ class Table:
 
 @dataclass(frozen=True)
 class SheetLayout:
-    """One sheet's places: named cells, labels and their styles, tables, the cells each scroll bar
-    covers, the print area, column widths, and constants (the spring's geometry, notes)."""
+    """One sheet's places: named cells, labels (symbols) and the cells of its words and notes,
+    label styles, tables, the cells each scroll bar covers, the print area, column widths, and
+    constants (the spring's geometry)."""
 
     name: str
     cells: dict[str, str]
-    labels: dict[str, str]
+    labels: dict[str, str]  # cell -> symbol, the same in every language ("m=")
+    texts: dict[str, str | list[str]]  # name -> cell(s) of a word, texts.Texts gives its text
+    notes: dict[str, str]  # name -> cell of an italic note
     tables: dict[str, Table]
     constants: dict[str, dict]
     scroll_bars: dict[str, str]  # name of the driven cell -> the range the bar covers
@@ -62,7 +65,7 @@ class SheetLayout:
         return self.label_styles.get(cell, "label")
 
 
-SECTIONS = ("cells", "labels", "scroll_bars", "page", "column_widths", "styles")
+SECTIONS = ("cells", "labels", "texts", "notes", "scroll_bars", "page", "column_widths", "styles")
 
 
 def _sheet(d: dict) -> SheetLayout:
@@ -75,7 +78,8 @@ def _sheet(d: dict) -> SheetLayout:
         elif isinstance(v, dict) and sub not in SECTIONS:
             constants[sub] = v
     styles = {cell: style for style, cells in d.get("styles", {}).items() for cell in cells}
-    return SheetLayout(d["name"], d.get("cells", {}), d.get("labels", {}), tables, constants,
+    return SheetLayout(d["name"], d.get("cells", {}), d.get("labels", {}), d.get("texts", {}),
+                       d.get("notes", {}), tables, constants,
                        d.get("scroll_bars", {}), d["page"]["print_area"],
                        d.get("column_widths", {}), styles)
 

@@ -10,9 +10,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .texts import REGIME, WARNING
+from .texts import EN
 
-UNDER, CRITICAL, OVER = REGIME["under"], REGIME["critical"], REGIME["over"]
+# the regimes and the Δt warnings by key; the English texts are the command line's, the
+# config's and the manifest's words (a workbook shows its own language's, texts.Texts)
+UNDER, CRITICAL, OVER = (EN["regime"][key] for key in ("under", "critical", "over"))
 
 CRITICAL_BAND = 1e-12
 """c² − 4mk counts as 0 (critical damping) when |c² − 4mk| ≤ CRITICAL_BAND·4mk.
@@ -33,9 +35,15 @@ def discriminant(m: float, c: float, k: float) -> float:
     return 0.0 if abs(d) <= CRITICAL_BAND * 4 * m * k else d
 
 
-def regime(m: float, c: float, k: float) -> str:
+def regime_key(m: float, c: float, k: float) -> str:
+    """'under', 'critical' or 'over': the sign of c² − 4mk."""
     d = discriminant(m, c, k)
-    return UNDER if d < 0 else CRITICAL if d == 0 else OVER
+    return "under" if d < 0 else "critical" if d == 0 else "over"
+
+
+def regime(m: float, c: float, k: float) -> str:
+    """The regime's English name: UNDER, CRITICAL or OVER."""
+    return EN["regime"][regime_key(m, c, k)]
 
 
 def omega(m: float, c: float, k: float) -> float:
@@ -87,32 +95,38 @@ def period(m: float, c: float, k: float) -> float | None:
     return float(4 * np.pi * m / np.sqrt(-d)) if d < 0 else None
 
 
-COARSE, SHORT = WARNING["coarse"], WARNING["short"]
+COARSE, SHORT = EN["warning"]["coarse"], EN["warning"]["short"]
 ROWS_PER_PERIOD = 10  # fewer rows a period draw a false curve (aliasing)
 ROWS_PER_DECAY = 2  # a decay faster than two rows is gone by the third
 TABLE_FRACTION = 4  # a table shorter than a quarter of a period (or decay time) shows no motion
 DECAYED = 3  # … unless it outlasts the decay: e^(−3) is 5 % of the start
 
 
-def sampling_warning(m: float, c: float, k: float, dt: float, t_end: float) -> str | None:
-    """COARSE when Δt cannot show the motion, SHORT when the table ends before it shows, else
-    None; None too for a table that ends at 0 (the exercise's empty t column). The sheet's
+def sampling_problem(m: float, c: float, k: float, dt: float, t_end: float) -> str | None:
+    """'coarse' when Δt cannot show the motion, 'short' when the table ends before it shows,
+    else None; None too for a table that ends at 0 (the exercise's empty t column). The sheet's
     warning cell writes the same tests as a formula (sheets/mass_spring.py)."""
     if t_end == 0:
         return None
     T = period(m, c, k)
     if T is not None:
         if T < ROWS_PER_PERIOD * dt:
-            return COARSE
+            return "coarse"
         if t_end < T / TABLE_FRACTION and t_end * c < DECAYED * 2 * m:  # α·t_end < DECAYED
-            return SHORT
+            return "short"
         return None
     tau = decay_time(m, c, k)
     if tau < ROWS_PER_DECAY * dt:
-        return COARSE
+        return "coarse"
     if t_end < tau / TABLE_FRACTION:
-        return SHORT
+        return "short"
     return None
+
+
+def sampling_warning(m: float, c: float, k: float, dt: float, t_end: float) -> str | None:
+    """sampling_problem's warning in English (COARSE, SHORT), as the command line says it."""
+    key = sampling_problem(m, c, k, dt, t_end)
+    return EN["warning"][key] if key else None
 
 
 def energy_bounds(m: float, k: float, u0: float, v0: float) -> tuple[float, float]:

@@ -16,7 +16,6 @@ from dataclasses import dataclass
 from .controls import ScrollBar
 from .layout import SHEETS
 from .params import TEMPLATES
-from .texts import TEXT
 
 LIMIT = 30000  # the largest position Excel allows
 # A bar holds a typed value when its position gives it back to 12 significant digits. For m, c
@@ -154,14 +153,14 @@ def put(sheet, sheet_key: str, values: dict[str, float]) -> dict[str, Slider]:
     plan_ = plan(sheet_key, values)
     kept = [s for s in plan_ if s.holds]
     sheet.unbarred.extend(s.key for s in plan_ if not s.holds)
-    sheet.put(cells["helper_title"], TEXT["sliders"]["title"].format(limit=LIMIT), style="label_left")
+    sheet.put(cells["helper_title"], sheet.texts["sliders"]["title"].format(limit=LIMIT), style="label_left")
     if "helper_note" in cells:
-        sheet.put(cells["helper_note"], TEXT["sliders"]["note"], style="text")
+        sheet.put(cells["helper_note"], sheet.texts["sliders"]["note"], style="text")
     for i, s in enumerate(plan_):
         if s.holds:
             sheet.put(helpers.cell("label", i), s.label, style="label")
             sheet.put(s.helper, s.position, style="helper")
     sheet.scroll_bars.extend(
         ScrollBar(sheet.name, s.anchor, s.helper, s.pmin, s.pmax, 1, max(1, (s.pmax - s.pmin) // 20),
-                  s.start, True, TEXT["controls"]["scroll_bar"].format(label=s.label)) for s in kept)
+                  s.start, True, sheet.texts["controls"]["scroll_bar"].format(label=s.label)) for s in kept)
     return {s.key: s for s in kept}

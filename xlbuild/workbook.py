@@ -18,7 +18,7 @@ from . import charts, controls, output, sliders, vba
 from .layout import MASS_SPRING, SHEETS
 from .params import TEMPLATES, Params
 from .sheets import Sheet, col_index, mass_spring, numerics, rc, time_state
-from .texts import TEXT
+from .texts import EN, Texts
 
 # Fixed so that two builds with the same inputs are byte-identical.
 DOCUMENT_DATE = _dt.datetime(2010, 1, 1)
@@ -120,11 +120,11 @@ class _Worksheet(xlsxwriter.worksheet.Worksheet):
 
 
 def build(params: Params | None = None, axes: charts.Axes | None = None,
-          time_row: int | None = None) -> list[Sheet]:
+          time_row: int | None = None, texts: Texts = EN) -> list[Sheet]:
     """The sheets of the workbook for `params` (the paper's figure 2 by default), the t scroll
-    bar at `time_row` of the table (by default the last)."""
+    bar at `time_row` of the table (by default the last), in `texts`' language."""
     params = params or Params()
-    ms = mass_spring.build(params, time_row=time_row)
+    ms = mass_spring.build(params, time_row=time_row, texts=texts)
     ms.axes = axes or charts.Axes()
     nu = numerics.build(ms.params, ms)
     nu.axes = ms.axes
@@ -150,7 +150,7 @@ def package(sheets: list[Sheet], macros: bool = False, module: str | None = None
             found = [replace(bar, macro=BUTTON["on_scroll"]) for bar in found]
         found.append(controls.Button(MASS_SPRING.name, MASS_SPRING.cells["button"], BUTTON["caption"],
                                      BUTTON["macro"], BUTTON["width"], BUTTON["height"],
-                                     TEXT["controls"]["button"].format(caption=BUTTON["caption"])))
+                                     sheets[0].texts["controls"]["button"].format(caption=BUTTON["caption"])))
     return controls.add_controls(buf.getvalue(), found) if found else buf.getvalue()
 
 

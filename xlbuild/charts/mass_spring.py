@@ -12,7 +12,6 @@ import math
 import numpy as np
 
 from ..layout import MASS_SPRING as L
-from ..texts import CHARTS
 from . import (
     BLUE,
     GREY,
@@ -48,46 +47,48 @@ def _insert(worksheet, chart, place: str) -> None:
 
 def add(workbook, worksheet, sheet) -> None:
     """Insert sheet 1's four charts, their axes fixed from the build's parameters."""
+    say = sheet.texts["charts"]
     tab = L.tables["table"]
     span = tab.span
     axes: Axes = sheet.axes or Axes()
     ax = axes.resolve(sheet.params, float(sheet.t[-1]))
 
-    time = _chart(workbook, CHARTS["time"])
-    time.add_series(line_series(sheet, span("t"), span("u"), BLUE, CHARTS["u_series"]))
-    time.add_series(line_series(sheet, span("t"), span("anim_u"), ORANGE, CHARTS["u_animated"], 2.25))
-    time.set_x_axis(axis(CHARTS["t_axis"], 0, ax.t_max, nice_bound(ax.t_max / 5)))
-    time.set_y_axis(axis(CHARTS["u_axis"], -ax.u_max, ax.u_max, tick_step(ax.u_max)))
+    time = _chart(workbook, say["time"])
+    time.add_series(line_series(sheet, span("t"), span("u"), BLUE, say["u_series"]))
+    time.add_series(line_series(sheet, span("t"), span("anim_u"), ORANGE, say["u_animated"], 2.25))
+    time.set_x_axis(axis(say["t_axis"], 0, ax.t_max, nice_bound(ax.t_max / 5)))
+    time.set_y_axis(axis(say["u_axis"], -ax.u_max, ax.u_max, tick_step(ax.u_max)))
     _insert(worksheet, time, "time")
 
-    state = _chart(workbook, CHARTS["state"])
-    state.add_series(line_series(sheet, span("u"), span("v"), BLUE, CHARTS["state_series"]))
+    state = _chart(workbook, say["state"])
+    state.add_series(line_series(sheet, span("u"), span("v"), BLUE, say["state_series"]))
     state.add_series(line_series(sheet, span("anim_state_u"), span("anim_state_v"), ORANGE,
-                                 CHARTS["state_animated"], 2.25))
-    state.set_x_axis(axis(CHARTS["u_axis"], -ax.u_max, ax.u_max, tick_step(ax.u_max)))
-    state.set_y_axis(axis(CHARTS["v_axis"], -ax.v_max, ax.v_max, tick_step(ax.v_max)))
+                                 say["state_animated"], 2.25))
+    state.set_x_axis(axis(say["u_axis"], -ax.u_max, ax.u_max, tick_step(ax.u_max)))
+    state.set_y_axis(axis(say["v_axis"], -ax.v_max, ax.v_max, tick_step(ax.v_max)))
     _insert(worksheet, state, "state")
 
     _spring_chart(workbook, worksheet, sheet)
 
-    energy = _chart(workbook, CHARTS["energy"], dict(PLOT, height=0.64))  # room for the legend below
+    energy = _chart(workbook, say["energy"], dict(PLOT, height=0.64))  # room for the legend below
     energy.set_legend({"position": "bottom", "font": {"size": 8}})
-    for name, col, colour in ((CHARTS["kinetic"], "kinetic", "#2CA02C"),
-                              (CHARTS["potential"], "potential", "#9467BD"),
-                              (CHARTS["total"], "energy", "#000000")):
+    for name, col, colour in ((say["kinetic"], "kinetic", "#2CA02C"),
+                              (say["potential"], "potential", "#9467BD"),
+                              (say["total"], "energy", "#000000")):
         energy.add_series(line_series(sheet, span("t"), span(col), colour, name))
-    energy.set_x_axis(axis(CHARTS["t_axis"], 0, ax.t_max, nice_bound(ax.t_max / 5)))
+    energy.set_x_axis(axis(say["t_axis"], 0, ax.t_max, nice_bound(ax.t_max / 5)))
     # the energy never exceeds its start; the finished table's, so that the exercise's axis
     # (its u and v empty, 0 at first) holds the students' curve too
     p, u, v = sheet.params, sheet.u, sheet.v
     e_max = symmetric_bound(1.1 * float(0.5 * p.m * v[0] * v[0] + 0.5 * p.k * u[0] * u[0]))
-    energy.set_y_axis(axis(CHARTS["e_axis"], 0, e_max, tick_step(e_max)))
+    energy.set_y_axis(axis(say["e_axis"], 0, e_max, tick_step(e_max)))
     _insert(worksheet, energy, "energy")
 
 
 def _spring_chart(workbook, worksheet, sheet) -> None:
     """The spring through its vertices, the mass a square at vertex 0 (its centre), axes of equal
     scale so that the spring stretches and compresses while the axes stay put."""
+    say = sheet.texts["charts"]
     vert = L.tables["vertices"]
     L0 = L.constants["spring"]["L0"]
     _, _, w, h = PLACES["spring"]
@@ -102,14 +103,14 @@ def _spring_chart(workbook, worksheet, sheet) -> None:
     px_per_unit = PLOT["height"] * h / (y_hi - y_lo)
     x_half = PLOT["width"] * w / px_per_unit / 2
 
-    ch = _chart(workbook, CHARTS["spring"])
-    ch.add_series(line_series(sheet, vert.span("x"), vert.span("y"), GREY, CHARTS["spring_series"], 1.75))
-    mass = line_series(sheet, vert.cell("x", 0), vert.cell("y", 0), BLUE, CHARTS["mass"])
+    ch = _chart(workbook, say["spring"])
+    ch.add_series(line_series(sheet, vert.span("x"), vert.span("y"), GREY, say["spring_series"], 1.75))
+    mass = line_series(sheet, vert.cell("x", 0), vert.cell("y", 0), BLUE, say["mass"])
     side = max(6, min(40, round(0.1 * L0 * px_per_unit * 0.75 * 1.6)))  # ≈ the spring's width
     mass.update(line={"none": True}, marker={"type": "square", "size": side,
                 "fill": {"color": BLUE}, "border": {"color": "#0B2E66"}})
     ch.add_series(mass)
-    ch.set_x_axis(axis(CHARTS["x_axis"], -x_half, x_half, None, visible=False, crossing=-x_half,
+    ch.set_x_axis(axis(say["x_axis"], -x_half, x_half, None, visible=False, crossing=-x_half,
                        major_gridlines={"visible": False}))
-    ch.set_y_axis(axis(CHARTS["y_axis"], y_lo, y_hi, step))
+    ch.set_y_axis(axis(say["y_axis"], y_lo, y_hi, step))
     _insert(worksheet, ch, "spring")

@@ -13,7 +13,6 @@ import numpy as np
 
 from ..layout import MASS_SPRING as MS
 from ..layout import SHEETS
-from ..texts import CHARTS
 from . import BLUE, Axes, axis, insert, line_series, nice_bound, scatter, tick_step
 
 L = SHEETS["numerics"]
@@ -55,35 +54,37 @@ def energy_bounds(exact: np.ndarray, energies: list[np.ndarray]) -> tuple[float,
 def add(workbook, worksheet, sheet) -> None:
     """Insert the two charts of `sheet` (a NumericsSheet), axes fixed from the finished
     workbook's values (an exercise's are the same: its curves appear as they are filled in)."""
+    say = sheet.texts["charts"]
     tab, ms_tab = L.tables["table"], MS.tables["table"]
     ax = (sheet.axes or Axes()).resolve(sheet.params, sheet.t_end)
 
-    u = _chart(workbook, CHARTS["numerics_u"])
-    u.add_series(_exact(line_series(sheet, tab.span("t"), tab.span("exact"), BLUE, CHARTS["exact"])))
+    u = _chart(workbook, say["numerics_u"])
+    u.add_series(_exact(line_series(sheet, tab.span("t"), tab.span("exact"), BLUE, say["exact"])))
     _methods(u, sheet, "u")
-    u.set_x_axis(axis(CHARTS["t_axis"], 0, ax.t_max, nice_bound(ax.t_max / 5)))
-    u.set_y_axis(axis(CHARTS["u_axis"], -ax.u_max, ax.u_max, tick_step(ax.u_max)))
+    u.set_x_axis(axis(say["t_axis"], 0, ax.t_max, nice_bound(ax.t_max / 5)))
+    u.set_y_axis(axis(say["u_axis"], -ax.u_max, ax.u_max, tick_step(ax.u_max)))
     insert(worksheet, u, L.cells["chart"], PLACES["u"])
 
     lo, hi = energy_bounds(sheet.finished_energy, [m.energy for m in sheet.finished.values()])
-    e = _chart(workbook, CHARTS["numerics_energy"])
+    e = _chart(workbook, say["numerics_energy"])
     exact = _exact(line_series(SHEETS["mass_spring"].name, ms_tab.span("t"), ms_tab.span("energy"),
-                               BLUE, CHARTS["exact"]))
+                               BLUE, say["exact"]))
     exact["categories_data"] = [float(x) for x in sheet.t]
     exact["values_data"] = [float(x) if x > 0 else None for x in sheet.exact_energy]  # log axis
     e.add_series(exact)
     _methods(e, sheet, "energy")
-    e.set_x_axis(axis(CHARTS["t_axis"], 0, ax.t_max, nice_bound(ax.t_max / 5)))
-    e.set_y_axis(axis(CHARTS["e_axis"], lo, hi, None, log_base=10, crossing=lo, num_format="0E+0"))
+    e.set_x_axis(axis(say["t_axis"], 0, ax.t_max, nice_bound(ax.t_max / 5)))
+    e.set_y_axis(axis(say["e_axis"], lo, hi, None, log_base=10, crossing=lo, num_format="0E+0"))
     insert(worksheet, e, L.cells["chart"], PLACES["energy"])
 
 
 def _methods(chart, sheet, column: str) -> None:
     """One series per method over its `column` ('u', 'energy'); RK4 dashed, as it stays on the
     exact curve."""
+    say = sheet.texts["charts"]
     tab = L.tables["table"]
     for name in ("euler", "euler_cromer", "rk4"):
-        series = line_series(sheet, tab.span("t"), tab.span(f"{name}_{column}"), COLOURS[name], CHARTS[name])
+        series = line_series(sheet, tab.span("t"), tab.span(f"{name}_{column}"), COLOURS[name], say[name])
         if name == "rk4":
             series["line"]["dash_type"] = "dash"
         chart.add_series(series)

@@ -13,7 +13,6 @@ import math
 from xlsxwriter.utility import xl_cell_to_rowcol, xl_rowcol_to_cell
 
 from ..layout import SHEETS
-from ..texts import CHARTS
 from . import BLUE, GREY, ORANGE, axis, line_series, nice_bound
 
 L = SHEETS["time_state"]
@@ -40,24 +39,25 @@ def cached(series: dict, xs, ys) -> dict:
 
 def chart(workbook, sheet):
     """The x'y' scatter: curve, animated copy, the three axes; equal scale on both axes."""
+    say = sheet.texts["charts"]
     tab = L.tables["table"]
     span = tab.span
     ch = workbook.add_chart({"type": "scatter", "subtype": "straight"})
-    ch.set_title({"name": CHARTS["time_state"],
+    ch.set_title({"name": say["time_state"],
                   "name_font": {"size": 10, "bold": True}})
     ch.set_legend({"none": True})
 
     P, A = sheet.projection, sheet.axis_projection
-    ch.add_series(cached(line_series(SHEET, span("x"), span("y"), BLUE, CHARTS["curve"], 1.25),
+    ch.add_series(cached(line_series(SHEET, span("x"), span("y"), BLUE, say["curve"], 1.25),
                          P[:, 0], P[:, 1]))
     # the animated copy is ordinary cells: line_series reads their cached values from the Sheet
     ch.add_series(line_series(sheet, span("anim_x"), span("anim_y"), ORANGE,
-                              CHARTS["curve_animated"], 2.25))
+                              say["curve_animated"], 2.25))
     r0, c0 = xl_cell_to_rowcol(L.cells["axis_projection"])  # x' then y', origin/end rows
     for k, name in enumerate(("t", "u", "v")):
         x, y = (f"{xl_rowcol_to_cell(r0 + 2 * k, col)}:{xl_rowcol_to_cell(r0 + 2 * k + 1, col)}"
                 for col in (c0, c0 + 1))
-        series = cached(line_series(SHEET, x, y, GREY, CHARTS["axis"].format(name=name), 1.0),
+        series = cached(line_series(SHEET, x, y, GREY, say["axis"].format(name=name), 1.0),
                         A[2 * k:2 * k + 2, 0], A[2 * k:2 * k + 2, 1])
         series["line"]["dash_type"] = "dash"
         # the name at the end point only: a blank custom label at the origin, the name as the
@@ -67,13 +67,13 @@ def chart(workbook, sheet):
         font = {"size": 9, "bold": True, "color": "#404040"}
         series["data_labels"] = {"value": True, "position": "right", "font": font,
                                  "custom": [{"value": " "},
-                                            {"value": CHARTS["axis"].format(name=name), "font": font}]}
+                                            {"value": say["axis"].format(name=name), "font": font}]}
         ch.add_series(series)
 
     (x_lo, x_hi), (y_lo, y_hi), step, layout = equal_scale_bounds(sheet)
     hidden_line = {"line": {"none": True}}
-    ch.set_x_axis(axis(CHARTS["x_prime"], x_lo, x_hi, step, **hidden_line))
-    ch.set_y_axis(axis(CHARTS["y_prime"], y_lo, y_hi, step, **hidden_line))
+    ch.set_x_axis(axis(say["x_prime"], x_lo, x_hi, step, **hidden_line))
+    ch.set_y_axis(axis(say["y_prime"], y_lo, y_hi, step, **hidden_line))
     ch.set_plotarea({"layout": layout})
     ch.set_size({"width": SIZE[0], "height": SIZE[1]})
     return ch

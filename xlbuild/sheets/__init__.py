@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from dataclasses import fields as dataclass_fields
 
 from ..address import col_index, col_name, rc  # noqa: F401  (the sheet modules' helpers)
+from ..texts import Texts
 
 
 @dataclass(frozen=True, slots=True)
@@ -29,9 +30,10 @@ class Cell:
 class Sheet:
     """The cells of one worksheet and what the writer adds beside them: scroll bars (and the
     keys of values no bar can hold), Ctrl-Shift-Enter blocks, ranges whose #N/A is shown grey,
-    and column widths."""
+    and column widths; `texts` is the workbook's language, which its charts and controls speak."""
 
     name: str
+    texts: Texts
     cells: list[Cell] = field(default_factory=list)
     scroll_bars: list = field(default_factory=list)  # controls.ScrollBar, from sliders.put
     unbarred: list[str] = field(default_factory=list)
@@ -79,3 +81,9 @@ class Sheet:
     def put(self, cell: str, content, value=None, style=None) -> None:
         r, c = rc(cell)
         self.cells.append(Cell(r, c, content, value, style))
+
+    def put_labels(self, sheet_key: str, layout) -> None:
+        """A sheet's symbols and words (layout.toml [<sheet>.labels], [<sheet>.texts]), each in
+        its label style, the words in this sheet's language."""
+        for cell, text in {**layout.labels, **self.texts.cell_texts(sheet_key, layout)}.items():
+            self.put(cell, text, style=layout.label_style(cell))

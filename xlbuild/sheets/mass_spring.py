@@ -15,7 +15,7 @@ from .. import model, sliders
 from ..layout import MASS_SPRING as L
 from ..layout import SHEETS, absolute
 from ..params import Params
-from ..texts import TEXT
+from ..texts import EN, Texts
 from . import Cell, Sheet, col_index
 
 NA = "#N/A"  # the cached value of NA(): charts leave the point out
@@ -45,7 +45,7 @@ class MassSpringSheet(Sheet):
     """Sheet 1 as built: its cells, and what the charts, TimeState and the CLI read of it."""
 
     params: Params  # the values the sheet holds (a scroll bar's, to its last bit)
-    warning: str | None  # the Δt warning the sheet shows, if any (model.sampling_warning)
+    warning: str | None  # the Δt warning the sheet shows, if any, in its language
     t: np.ndarray  # the table, as the sheet computes it
     u: np.ndarray
     v: np.ndarray
@@ -90,11 +90,12 @@ def _v_formula(t: str) -> str:
     return _branches(t, velocity=True)
 
 
-def _warning_formula(last_t: str) -> str:
-    """The live Δt warning: the tests of model.sampling_warning as one formula."""
+def _warning_formula(last_t: str, words) -> str:
+    """The live Δt warning: the tests of model.sampling_problem as one formula, its texts the
+    [warning] `words` of the workbook's language."""
     c = L.ref
     T, dt, tau = c("period"), c("dt"), f"-1/{c('lambda1')}"
-    coarse, short = f'"{model.COARSE}"', f'"{model.SHORT}"'
+    coarse, short = f'"{words["coarse"]}"', f'"{words["short"]}"'
     under = (f"IF({T}<{model.ROWS_PER_PERIOD}*{dt},{coarse},"
              f"IF(AND({last_t}<{T}/{model.TABLE_FRACTION},{last_t}*{c('c')}<{model.DECAYED}*2*{c('m')}),"
              f'{short},""))')
@@ -114,22 +115,21 @@ def current_row(time: float, dt: float, rows: int) -> int:
     return max(1, min(rows, r + 1)) - 1
 
 
-SLIDER_NOTE = TEXT["mass_spring"]["note"]
-
-
-def build(p: Params, empty: frozenset[str] = frozenset(), time_row: int | None = None) -> MassSpringSheet:
+def build(p: Params, empty: frozenset[str] = frozenset(), time_row: int | None = None,
+          texts: Texts = EN) -> MassSpringSheet:
     """All cells of MassSpring for parameters `p`, block by block as a student reads them, with
     the t scroll bar at row `time_row` of the table (by default its last: the whole curve).
 
     `empty` names what the exercise leaves for the student: cells ('omega'), table columns
     ('table.u') and vertex columns ('vertices.x'). Those cells are written empty, marked to do,
-    and every formula that reads them is cached as it computes with them empty (as 0)."""
+    and every formula that reads them is cached as it computes with them empty (as 0). Its
+    words are in `texts`' language."""
     unknown = empty - EMPTIABLE
     if unknown:
         raise ValueError(f"MassSpring cannot leave {sorted(unknown)} empty")
     if {"omega", "alpha"} & empty and not {"table.u", "table.v"} <= empty:
         raise ValueError("u(t) and v(t) divide by ω: they are left empty with ω and α")
-    sh = Sheet(L.name)
+    sh = Sheet(L.name, texts)
     tab = L.tables["table"]
     bars, p = _inputs(sh, p, tab.rows - 1 if time_row is None else time_row)
     _derived(sh, p, empty)
@@ -159,15 +159,14 @@ def _inputs(sh: Sheet, p: Params, time_row: int) -> tuple[dict[str, sliders.Slid
     (scroll-bar formulas such as C4 = L41/10; Δt a plain value). Returns the bars and the
     parameters as the sheet holds them (a bar's value, to its last bit)."""
     c = L.cells
-    sh.put(c["note"], SLIDER_NOTE, style="text")
+    sh.put(c["note"], sh.texts["mass_spring"]["note"], style="text")
     bars = sliders.put(sh, "mass_spring", {**vars(p), "time": time_row})
     p = replace(p, **{k: b.value() for k, b in bars.items() if not b.rows})
     # Δt's bar is on Numerics (one Δt for the whole workbook): J7 scales its position there
     dt_bar = next((b for b in sliders.plan("numerics", {"dt": p.dt}) if b.holds), None)
     if dt_bar:
         p = replace(p, dt=dt_bar.value())
-    for cell, text in L.labels.items():
-        sh.put(cell, text, style=L.label_style(cell))
+    sh.put_labels("mass_spring", L)
     for name in ("m", "c", "k", "u0", "v0", "dt"):
         if name in bars:
             sh.put(c[name], bars[name].formula(), getattr(p, name), "input")
@@ -201,12 +200,13 @@ def _derived(sh: Sheet, p: Params, empty: frozenset[str]) -> None:
     period = model.period(p.m, p.c, p.k)
     # period, λ₁, λ₂ and the Δt warning from c² − 4mk, not from ω and α (C7, E7): in the
     # exercise those cells are the student's, empty at first, and nothing else may turn #DIV/0!
-    none, complex_ = TEXT["derived"]["none"], TEXT["derived"]["complex"]
+    none, complex_ = sh.texts["derived"]["none"], sh.texts["derived"]["complex"]
+    regimes = sh.texts["regime"]
     sh.put(c["period"], f'=IF({c["disc"]}<0,4*PI()*{m_}/SQRT(-{c["disc"]}),"{none}")',
            none if period is None else period, "derived")
     sh.put(c["regime"],
-           f'=IF({c["disc"]}<0,"{model.UNDER}",IF({c["disc"]}=0,"{model.CRITICAL}","{model.OVER}"))',
-           model.regime(p.m, p.c, p.k), "text")
+           f'=IF({c["disc"]}<0,"{regimes["under"]}",IF({c["disc"]}=0,"{regimes["critical"]}",'
+           f'"{regimes["over"]}"))', regimes[model.regime_key(p.m, p.c, p.k)], "text")
     sh.put(c["beta"], f"=SQRT(MAX({c['disc']},0))/(2*{m_})", model.beta(p.m, p.c, p.k), "derived")
     l1, l2 = model.roots(p.m, p.c, p.k) if d >= 0 else (complex_, complex_)
     sh.put(c["lambda1"], f'=IF({c["disc"]}<0,"{complex_}",-2*{k_}/({c_}+2*{m_}*{c["beta"]}))',
@@ -224,8 +224,9 @@ def _current_time(sh: Sheet, p: Params, bar: sliders.Slider, t: np.ndarray):
     sh.put(c["time"], bar.formula(tab.span("t")), now, "time")
     flag = 1 if now < t[-1] else 0
     sh.put(c["flag"], f"=IF({c['time']}<{last},1,0)", flag, "flag")
-    warning = model.sampling_warning(p.m, p.c, p.k, p.dt, float(t[-1]))
-    sh.put(c["dt_warning"], _warning_formula(absolute(last)), warning or "", "warning")
+    key = model.sampling_problem(p.m, p.c, p.k, p.dt, float(t[-1]))
+    warning = sh.texts["warning"][key] if key else None
+    sh.put(c["dt_warning"], _warning_formula(absolute(last), sh.texts["warning"]), warning or "", "warning")
     return now, flag, warning
 
 

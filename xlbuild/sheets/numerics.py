@@ -18,13 +18,11 @@ from ..address import absolute
 from ..layout import MASS_SPRING as MS
 from ..layout import SHEETS
 from ..params import Params
-from ..texts import TEXT
 from . import Cell, Sheet, col_index
 from .mass_spring import MassSpringSheet
 
 L = SHEETS["numerics"]
 NAME = L.name
-TEXTS = TEXT["numerics"]
 METHODS = ("euler", "euler_cromer", "rk4")
 STAGES = ("rk4_k1", "rk4_k2", "rk4_k3", "rk4_k4")
 CAP = f"{model.CAP:.0E}"  # 1E+100, as Excel shows it (and `formulas` parses it)
@@ -63,7 +61,7 @@ def build(p: Params, mass_spring: MassSpringSheet, empty: frozenset[str] = froze
     unknown = empty - EMPTIABLE
     if unknown:
         raise ValueError(f"Numerics cannot leave {sorted(unknown)} empty")
-    sh = Sheet(NAME)
+    sh = Sheet(NAME, mass_spring.texts)
     tab = L.tables["table"]
     assert tab.rows == MS.tables["table"].rows, "layout.toml: Numerics' table must span MassSpring's rows"
     _inputs(sh, p)
@@ -78,7 +76,8 @@ def build(p: Params, mass_spring: MassSpringSheet, empty: frozenset[str] = froze
     max_error, drift = _summary(sh, held.u, marches)
     unstable = any(m.capped for m in marches.values())
     sh.scientific.extend(tab.span(n) for n in tab.columns if _style(n) == "numerics")
-    sh.put(L.cells["unstable"], _unstable_formula(), TEXTS["unstable"] if unstable else "", "warning")
+    note = sh.texts["numerics"]["unstable"]
+    sh.put(L.cells["unstable"], _unstable_formula(note), note if unstable else "", "warning")
     for name, column in L.constants["names"].items():
         first, last = tab.cell(column, 0), tab.cell(column, rows - 1)
         sh.defined_names[name] = f"{NAME}!{absolute(first)}:{absolute(last)}"
@@ -94,10 +93,10 @@ def _inputs(sh: Sheet, p: Params) -> None:
     """The title, the notes, the labels, MassSpring's inputs copied (local cells the formulas
     read), ω₀·Δt and Δt/2, and the Δt scroll bar with its helper block."""
     c = L.cells
-    sh.put(c["note"], TEXTS["note"], style="text")
-    sh.put(c["order_note"], TEXTS["order"], style="text")
-    for cell, text in L.labels.items():
-        sh.put(cell, text, style=L.label_style(cell))
+    words = sh.texts["numerics"]
+    sh.put(c["note"], words["note"], style="text")
+    sh.put(c["order_note"], words["order"], style="text")
+    sh.put_labels("numerics", L)
     for name in ("m", "c", "k", "u0", "v0", "dt"):
         sh.put(c[name], f"={MS.qualified(name)}", getattr(p, name), "input" if name == "dt" else "derived")
     sh.put(c["omega_dt"], f"={MS.qualified('omega0')}*{L.ref('dt')}", float(model.omega0(p.m, p.k)) * p.dt,
@@ -178,7 +177,7 @@ def _table(sh: Sheet, t: np.ndarray, exact: np.ndarray, marches: dict[str, model
         values[f"{name}_error"] = march.u - exact
         values[f"{name}_energy"] = march.energy
     values.update(zip(STAGES, marches["rk4"].stages))
-    sh.column_widths.update(_widths(values))
+    sh.column_widths.update(_widths(values, sh.texts.cell_texts("numerics", L) | L.labels))
     first = {f"{name}_{x}": L.ref(f"{x}0") for name in METHODS for x in ("u", "v")}
     index = {n: col_index(c) for n, c in tab.columns.items()}
     cells = sh.cells
@@ -206,15 +205,16 @@ def _style(name: str) -> str:
 WIDEST = 14  # characters: beyond ±1e6 the cells turn scientific (workbook.SCIENTIFIC)
 
 
-def _widths(values: dict[str, np.ndarray]) -> dict[str, float]:
-    """Each column wide enough for its largest number in its format, up to WIDEST."""
+def _widths(values: dict[str, np.ndarray], labels: dict[str, str]) -> dict[str, float]:
+    """Each column wide enough for its largest number in its format (up to WIDEST) and for its
+    header in `labels` (cell -> text)."""
     out = {}
     for name, col in L.tables["table"].columns.items():
         x = np.asarray(values[name], dtype=float)
         x = x[np.isfinite(x)]
         big = float(np.max(np.abs(x))) if x.size else 0.0
         digits = 9 if _style(name) == "numerics_small" or big >= 1e6 else len(f"{-big:.3f}")
-        out[col] = min(WIDEST, max(digits, len(L.labels.get(f"{col}{L.tables['table'].header_row}", ""))) + 2)
+        out[col] = min(WIDEST, max(digits, len(labels.get(f"{col}{L.tables['table'].header_row}", ""))) + 2)
     return out
 
 
@@ -249,7 +249,7 @@ def _summary(sh: Sheet, exact: np.ndarray, marches: dict[str, model.March]):
     1E+200-fold: the quotient could overflow), "no motion" when the first row's energy is 0
     (below MOTION)."""
     tab = L.tables["table"]
-    unstable, none = TEXTS["stopped"], TEXTS["no_motion"]
+    unstable, none = sh.texts["numerics"]["stopped"], sh.texts["numerics"]["no_motion"]
     max_error, drift = {}, {}
     for name, march in marches.items():
         span = tab.span(f"{name}_error")
@@ -273,6 +273,6 @@ def _summary(sh: Sheet, exact: np.ndarray, marches: dict[str, model.March]):
     return max_error, drift
 
 
-def _unstable_formula() -> str:
-    """The note: shown while any method's u or v reached the cap."""
-    return f'=IF(OR({",".join(_reached_cap(n) for n in METHODS)}),"{TEXTS["unstable"]}","")'
+def _unstable_formula(note: str) -> str:
+    """The `note`, shown while any method's u or v reached the cap."""
+    return f'=IF(OR({",".join(_reached_cap(n) for n in METHODS)}),"{note}","")'

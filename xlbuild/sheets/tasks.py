@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..address import absolute, offset
-from ..exercise import TASKS, TEXTS, Task
+from ..exercise import TASKS, Task
 from ..layout import MASS_SPRING as MS
 from ..layout import SHEETS
 from . import Sheet
@@ -74,26 +74,27 @@ class Check:
 
 def build(ms: MassSpringSheet, ts: TimeStateSheet, nu: NumericsSheet, chosen: tuple[Task, ...]) -> TasksSheet:
     """The Tasks sheet for the built exercise sheets; `chosen` are the tasks left empty."""
-    sh = Sheet(L.name)
+    sh = Sheet(L.name, ms.texts)
     c, tab = L.cells, L.tables["table"]
-    sh.put(c["title"], TEXTS["title"], style="title")
-    sh.put(c["note"], TEXTS["note"], style="text")
-    sh.put(c["how"], TEXTS["how"], style="text")
-    for cell, text in L.labels.items():
-        sh.put(cell, text, style=L.label_style(cell))
+    words = sh.texts["tasks"]
+    sh.put(c["title"], words["title"], style="title")
+    sh.put(c["note"], words["note"], style="text")
+    sh.put(c["how"], words["how"], style="text")
+    sh.put_labels("tasks", L)
     params = _parameters(sh, ms)
     places = _places()
     names = [t.name for t in chosen]
     checks = {}
     for i, task in enumerate(TASKS):
-        done_for_you = "" if task.name in names else TEXTS["filled"]
-        sh.put(tab.cell("task", i), task.title, style="task")
+        done_for_you = "" if task.name in names else words["filled"]
+        said = sh.texts.task(task.name)
+        sh.put(tab.cell("task", i), said.title, style="task")
         sh.put(tab.cell("cells", i), _cells_text(task), style="wrap")
-        sh.put(tab.cell("what", i), task.what.format_map(places) + done_for_you, style="wrap")
-        sh.put(tab.cell("hint", i), task.hint.format_map(places), style="wrap")
-        sh.put(tab.cell("tests", i), task.check, style="wrap")
+        sh.put(tab.cell("what", i), said.what.format_map(places) + done_for_you, style="wrap")
+        sh.put(tab.cell("hint", i), said.hint.format_map(places), style="wrap")
+        sh.put(tab.cell("tests", i), said.check, style="wrap")
         texts = {"cells": sh.content(tab.cell("cells", i)), "what": sh.content(tab.cell("what", i)),
-                 "hint": sh.content(tab.cell("hint", i)), "tests": task.check}
+                 "hint": sh.content(tab.cell("hint", i)), "tests": said.check}
         sh.row_heights[tab.first_row + i - 1] = LINE * max(_lines(t, L.column_widths[tab.columns[n]])
                                                            for n, t in texts.items())
         check = CHECKS[task.name](ms, ts, params) if task.name in CHECKS else \
@@ -106,7 +107,7 @@ def build(ms: MassSpringSheet, ts: TimeStateSheet, nu: NumericsSheet, chosen: tu
     span = f"{tab.cell('check', 0)}:{tab.cell('check', tab.rows - 1)}"
     done = float(sum(v for v in checks.values() if v != EMPTY))
     sh.put(c["done"], f"=SUM({span})", done, "flag")
-    sh.put(c["of"], TEXTS["of"].format(tasks=len(TASKS)), style="text")
+    sh.put(c["of"], words["of"].format(tasks=len(TASKS)), style="text")
     assert tab.rows == len(TASKS), "layout.toml: the Tasks table needs a row per task"
     return sh.result(TasksSheet, checks=checks, done=done)
 
@@ -145,14 +146,15 @@ def _parameters(sh: Sheet, ms: MassSpringSheet) -> Parameters:
            u_scale, "derived")
     sh.put(c["v_scale"], f"=SQRT({q('v0')}*{q('v0')}+{q('k')}*{q('u0')}*{q('u0')}/{q('m')})",
            v_scale, "derived")
-    coarse = TEXTS["coarse"]
+    coarse = sh.texts["tasks"]["coarse"]
     sh.put(c["coarse"], f'=IF({ref["grid"]}>{COARSE_GRID},"{coarse}","")',
            coarse if grid > COARSE_GRID else "", "warning")
     return Parameters(step, rate, grid, tolerance, u_scale, v_scale, ref)
 
 
 def _places() -> dict[str, str]:
-    """The placeholders of exercise.toml's texts: the cells and ranges they name."""
+    """The placeholders of the tasks' texts (templates/lang/<code>.toml [tasks]): the cells and
+    ranges they name."""
     ms_tab, vert, ts_tab = MS.tables["table"], MS.tables["vertices"], TS.tables["table"]
     out = {n: MS.cells[n] for n in ("m", "c", "k", "u0", "v0", "dt", "omega", "alpha", "disc",
                                     "flag", "time", "u_now")}

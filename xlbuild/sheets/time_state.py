@@ -172,7 +172,7 @@ def build(p: Params, mass_spring: MassSpringSheet, empty: frozenset[str] = froze
     unknown = empty - {"rotation", "projection"}
     if unknown:
         raise ValueError(f"TimeState cannot leave {sorted(unknown)} empty")
-    sh = Sheet(NAME)
+    sh = Sheet(NAME, mass_spring.texts)
     tab, ms_tab = L.tables["table"], MS.tables["table"]
     assert tab.rows == ms_tab.rows, "layout.toml: TimeState's table must span MassSpring's rows"
     _labels(sh)
@@ -232,11 +232,10 @@ def _source() -> str:
 def _labels(sh: Sheet) -> None:
     """The labels, and the notes that say what the array formulas are over."""
     tab = L.tables["table"]
-    for cell, text in L.labels.items():
-        sh.put(cell, text, style=L.label_style(cell))
+    sh.put_labels("time_state", L)
     source = _source()
     projection_span = f"{tab.cell('x', 0)}:{tab.cell('z', tab.rows - 1)}"
-    for cell, text in L.constants["notes"].items():
+    for cell, text in sh.texts.notes("time_state", L).items():
         sh.put(cell, text.format(source=source, projection=projection_span), style="text")
 
 
