@@ -7,7 +7,7 @@ import re
 import sys
 from pathlib import Path
 
-from . import __version__, output
+from . import __version__, output, texts
 from .params import SPECS, ParameterError, Params, check, cut, number, shown
 
 EXIT_USAGE = 2
@@ -82,8 +82,18 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--tasks", action=_Once, metavar="LIST", default=None,
                    help="with --exercise, the tasks left to the students, separated by commas "
                    "(default: all): " + ", ".join(_task_names()))
+    _lang(p)
     p.add_argument("--version", action="version", version=f"xlbuild {__version__}")
     return p
+
+
+def _lang(p: argparse.ArgumentParser, per_student: str = "") -> None:
+    from .texts import LANGS
+
+    p.add_argument("--lang", action=_Once, metavar="CODE", default="en",
+                   help=f"the language of every text the workbook shows: {', '.join(LANGS)} "
+                   f"(default en){per_student}; the formulas, symbols and sheet names are the "
+                   "same in every language")
 
 
 def _flag(p: argparse.ArgumentParser, name: str, help: str) -> None:
@@ -136,6 +146,7 @@ def main(argv: list[str] | None = None) -> int:
         bounds = {f"{n}_max": _axis(n, getattr(args, f"{n}_axis")) for n, _, _ in AXES}
         out = output.check(default if args.output is None else args.output, args.macros)
         tasks, added = _tasks(args)
+        words = texts.load(texts.check_lang(args.lang))
     except ParameterError as e:
         return _fail(str(e))
 
@@ -145,10 +156,10 @@ def main(argv: list[str] | None = None) -> int:
     if args.exercise:
         from . import exercise
 
-        sheets = exercise.build(params, tasks, charts.Axes(**bounds))
+        sheets = exercise.build(params, tasks, charts.Axes(**bounds), texts=words)
         data = exercise.package(sheets, macros=xlsm)
     else:
-        sheets = workbook.build(params, charts.Axes(**bounds))
+        sheets = workbook.build(params, charts.Axes(**bounds), texts=words)
         data = workbook.package(sheets, macros=xlsm)
     try:  # only writing is guarded: an OSError while building is a bug, and keeps its traceback
         output.write_atomic(out, data)
@@ -248,6 +259,7 @@ def class_parser() -> argparse.ArgumentParser:
     p.add_argument("--config", action=_Once, metavar="FILE", default=None,
                    help="a TOML file of ranges and regime like templates/class.toml (default: "
                    "the paper's under-damped case)")
+    _lang(p, ", a roster's lang column overriding it for its student")
     return p
 
 
@@ -263,8 +275,10 @@ def class_main(argv: list[str]) -> int:
     try:
         seed = _seed(args.seed)
         tasks, added = _tasks(args)
+        lang = texts.check_lang(args.lang)
         order = classset.Order(roster.read(args.roster), seed, variants.load_config(args.config),
-                               tuple(t.name for t in tasks) if args.exercise else None, args.macros)
+                               tuple(t.name for t in tasks) if args.exercise else None, args.macros,
+                               lang)
     except (ParameterError, roster.RosterError, variants.VariantError) as e:
         return _fail(str(e))
     folder, bars = args.output, _Bars()

@@ -119,7 +119,7 @@ def plan(sheet_key: str, values: dict[str, float]) -> list[Slider]:
         v = values[key]
         if s.get("rows"):
             n = layout.tables["table"].rows
-            out.append(Slider(key, s["label"], cell, helper, anchor, 1, 0, 0, n - 1, float(v),
+            out.append(Slider(key, s.get("label", ""), cell, helper, anchor, 1, 0, 0, n - 1, float(v),
                               rows=True))
             continue
         lo, hi = min(s["min"], v), max(s["max"], v)
@@ -153,14 +153,27 @@ def put(sheet, sheet_key: str, values: dict[str, float]) -> dict[str, Slider]:
     plan_ = plan(sheet_key, values)
     kept = [s for s in plan_ if s.holds]
     sheet.unbarred.extend(s.key for s in plan_ if not s.holds)
-    sheet.put(cells["helper_title"], sheet.texts["sliders"]["title"].format(limit=LIMIT), style="label_left")
+    words = sheet.texts["sliders"]
+    sheet.put(cells["helper_title"], words["title"].format(limit=LIMIT), style="label_left")
     if "helper_note" in cells:
-        sheet.put(cells["helper_note"], sheet.texts["sliders"]["note"], style="text")
+        sheet.put(cells["helper_note"], words["note"], style="text")
     for i, s in enumerate(plan_):
         if s.holds:
-            sheet.put(helpers.cell("label", i), s.label, style="label")
+            word = SPEC[sheet_key][s.key].get("word")
+            sheet.put(helpers.cell("label", i), words[word] if word else s.label, style="label")
             sheet.put(s.helper, s.position, style="helper")
     sheet.scroll_bars.extend(
         ScrollBar(sheet.name, s.anchor, s.helper, s.pmin, s.pmax, 1, max(1, (s.pmax - s.pmin) // 20),
-                  s.start, True, sheet.texts["controls"]["scroll_bar"].format(label=s.label)) for s in kept)
+                  s.start, True, alternative_text(s, sheet.texts)) for s in kept)
     return {s.key: s for s in kept}
+
+
+def alternative_text(s: Slider, texts) -> str:
+    """What a screen reader says of bar `s`, in the language of `texts`: what it sets, and its
+    range in the parameter's own values ("Scroll bar for the mass m (kg), from 0.1 to 20")."""
+    say = texts["controls"]
+    if s.rows:
+        return say["rows_bar"].format(what=say[s.key])
+    point = texts["workbook"]["decimal"]
+    low, high = (f"{scaled(p, s.divisor, s.shift):g}".replace(".", point) for p in (s.pmin, s.pmax))
+    return say["scroll_bar"].format(what=say[s.key], low=low, high=high)

@@ -9,7 +9,7 @@ import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from .params import TEMPLATES, shown
+from .params import TEMPLATES, ParameterError, shown
 
 LANGS = ("en", "pt", "es", "fr", "de")  # English first: the default, and the keys' reference
 LANG_DIR = TEMPLATES / "lang"
@@ -55,8 +55,8 @@ class Texts:
         return {cell: words[name] for name, cell in layout.notes.items()}
 
 
-class LanguageError(ValueError):
-    """A language code xlbuild has no texts for."""
+class LanguageError(ParameterError):
+    """A language code xlbuild has no texts for (the CLI prints it and exits 2)."""
 
 
 def check_lang(code: str, option: str = "--lang") -> str:

@@ -8,6 +8,7 @@ from __future__ import annotations
 import datetime as _dt
 import io
 import os
+import re
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -17,7 +18,7 @@ import xlsxwriter.worksheet
 from . import charts, controls, output, sliders, vba
 from .layout import MASS_SPRING, SHEETS
 from .params import TEMPLATES, Params
-from .sheets import Sheet, col_index, mass_spring, numerics, rc, time_state
+from .sheets import Sheet, col_index, col_name, mass_spring, numerics, rc, time_state
 from .texts import EN, Texts
 
 # Fixed so that two builds with the same inputs are byte-identical.
@@ -55,7 +56,9 @@ STYLES: dict[str, dict] = {
     "check": {"num_format": '[=1]"✓";[=0]"✗";General', "bold": True, "align": "center",
               "valign": "vcenter", "font_size": 14, "border": 1},
 }
-CHECK_COLOURS = {1: "#1E7B34", 0: "#C00000"}  # ✓ green, ✗ red (the symbols differ too)
+# ✓ blue, ✗ vermilion (Okabe–Ito): apart under deuteranopia and protanopia, where green and red
+# are not; the symbols differ too, so neither relies on colour alone
+CHECK_COLOURS = {1: "#0072B2", 0: "#D55E00"}
 NA_STYLE = {"font_color": "#BFBFBF"}  # #N/A chart gaps, shown discreetly
 SCIENTIFIC, LARGE = {"num_format": "0.00E+00"}, 1e6  # beyond ±LARGE a 0.000 cell turns 1.23E+08
 
@@ -148,9 +151,10 @@ def package(sheets: list[Sheet], macros: bool = False, module: str | None = None
     if macros:
         if module is None:
             found = [replace(bar, macro=BUTTON["on_scroll"]) for bar in found]
-        found.append(controls.Button(MASS_SPRING.name, MASS_SPRING.cells["button"], BUTTON["caption"],
+        say = sheets[0].texts["controls"]
+        found.append(controls.Button(MASS_SPRING.name, MASS_SPRING.cells["button"], say["caption"],
                                      BUTTON["macro"], BUTTON["width"], BUTTON["height"],
-                                     sheets[0].texts["controls"]["button"].format(caption=BUTTON["caption"])))
+                                     say["button"].format(caption=say["caption"])))
     return controls.add_controls(buf.getvalue(), found) if found else buf.getvalue()
 
 
@@ -210,7 +214,7 @@ def write(sheets: list[Sheet], target, macros: bool = False, module: str | None 
         wb.add_vba_project(io.BytesIO(vba.build_vba_project(modules, document_modules=documents)),
                            is_stream=True)
         wb.set_vba_name("ThisWorkbook")
-    wb.set_properties({"title": "Mass-spring system", "created": DOCUMENT_DATE})
+    wb.set_properties({"title": sheets[0].texts["workbook"]["title"], "created": DOCUMENT_DATE})
     for key, value in (identity.properties() if identity else {}).items():
         wb.set_custom_property(key, value)
     formats = {key: wb.add_format(spec) for key, spec in STYLES.items()}
@@ -222,6 +226,7 @@ def write(sheets: list[Sheet], target, macros: bool = False, module: str | None 
         widths = dict(layout.column_widths)
         for col, width in sheet.column_widths.items():  # the numbers' own
             widths[col] = max(widths.get(col, DEFAULT_WIDTH), width)
+        widths = fit_texts(sheet, widths, layout.print_area)
         for col, width in sorted(widths.items()):
             ws.set_column(f"{col}:{col}", width)
         for row, height in sorted(sheet.row_heights.items()):
@@ -254,6 +259,50 @@ def write(sheets: list[Sheet], target, macros: bool = False, module: str | None 
         ws.set_landscape()
         ws.fit_to_pages(1, 1)
     wb.close()
+
+
+# A text's width in characters of the column-width unit (Calibri 11's digit, 7 px): Carlito's
+# (Calibri's metrics) letters average about 0.85 of a digit, bold and capitals more; a title is
+# 14 points. tests/test_lang.py measures the real glyphs.
+CHAR_WIDTH, TEXT_MARGIN = 0.9, 0.5
+SIZES = {key: spec.get("font_size", 11) / 11 for key, spec in STYLES.items()}
+UNWRAPPED = {key for key, spec in STYLES.items() if not spec.get("text_wrap")}
+LITERAL = re.compile(r'"([^"]*)"')
+
+
+def text_width(text: str, style: str | None) -> float:
+    """About how many characters of column width `text` takes in `style`."""
+    return len(text) * CHAR_WIDTH * SIZES.get(style, 1) + TEXT_MARGIN
+
+
+def fit_texts(sheet: Sheet, widths: dict[str, float], print_area: str) -> dict[str, float]:
+    """`widths` widened where a text would be cut off: a label whose text runs past its cell
+    into a neighbour that is not empty (a right-aligned label leftwards, the others rightwards,
+    within the print area). A formula's text is each string its formula can give, so the
+    widest warning fits whatever the scroll bars do. The column widths follow the language's
+    longest label."""
+    out = dict(widths)
+    last = rc(print_area.split(":")[1])[1]
+    taken = {(c.row, c.col) for c in sheet.cells if c.content is not None}
+    for block in sheet.arrays:
+        (r0, c0), (r1, c1) = (rc(x) for x in (block.span.split(":") + [block.span])[:2])
+        taken |= {(r, c) for r in range(r0, r1 + 1) for c in range(c0, c1 + 1)}
+
+    def width(col: int) -> float:
+        return out.get(col_name(col), DEFAULT_WIDTH)
+
+    for cell in sheet.cells:
+        if cell.style not in UNWRAPPED or not isinstance(cell.content, str):
+            continue
+        texts = LITERAL.findall(cell.content) if cell.is_formula else [cell.content]
+        need = max((text_width(t, cell.style) for t in texts if t), default=0)
+        step = -1 if STYLES.get(cell.style, {}).get("align") == "right" else 1
+        have, col = width(cell.col), cell.col + step
+        while have < need and 0 <= col <= last and (cell.row, col) not in taken:
+            have, col = have + width(col), col + step
+        if have < need:
+            out[col_name(cell.col)] = width(cell.col) + need - have
+    return out
 
 
 def _write_array(ws, block, fmt) -> None:

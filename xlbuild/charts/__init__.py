@@ -125,12 +125,14 @@ def scatter(workbook, title: str, plot: dict, legend: dict | None = None):
     return ch
 
 
-def insert(worksheet, chart, anchor: str, place: tuple[int, int, int, int]) -> None:
+def insert(worksheet, chart, anchor: str, place: tuple[int, int, int, int], description: str) -> None:
     """Put `chart` at (x offset, y offset, width, height) pixels from cell `anchor`, moving
-    with the cells but not resized by them."""
+    with the cells but not resized by them; `description` is its alternative text (what a
+    screen reader says of it)."""
     x, y, w, h = place
     chart.set_size({"width": w, "height": h})
-    worksheet.insert_chart(anchor, chart, {"x_offset": x, "y_offset": y, "object_position": 3})
+    worksheet.insert_chart(anchor, chart, {"x_offset": x, "y_offset": y, "object_position": 3,
+                                           "description": description})
 
 
 def add(workbook, worksheet, sheet) -> None:

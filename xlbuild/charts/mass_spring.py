@@ -41,8 +41,8 @@ def _chart(workbook, title: str, plot: dict = PLOT):
     return scatter(workbook, title, plot)
 
 
-def _insert(worksheet, chart, place: str) -> None:
-    insert(worksheet, chart, L.cells["chart"], PLACES[place])
+def _insert(worksheet, chart, place: str, say) -> None:
+    insert(worksheet, chart, L.cells["chart"], PLACES[place], say[f"{place}_alt"])
 
 
 def add(workbook, worksheet, sheet) -> None:
@@ -58,7 +58,7 @@ def add(workbook, worksheet, sheet) -> None:
     time.add_series(line_series(sheet, span("t"), span("anim_u"), ORANGE, say["u_animated"], 2.25))
     time.set_x_axis(axis(say["t_axis"], 0, ax.t_max, nice_bound(ax.t_max / 5)))
     time.set_y_axis(axis(say["u_axis"], -ax.u_max, ax.u_max, tick_step(ax.u_max)))
-    _insert(worksheet, time, "time")
+    _insert(worksheet, time, "time", say)
 
     state = _chart(workbook, say["state"])
     state.add_series(line_series(sheet, span("u"), span("v"), BLUE, say["state_series"]))
@@ -66,7 +66,7 @@ def add(workbook, worksheet, sheet) -> None:
                                  say["state_animated"], 2.25))
     state.set_x_axis(axis(say["u_axis"], -ax.u_max, ax.u_max, tick_step(ax.u_max)))
     state.set_y_axis(axis(say["v_axis"], -ax.v_max, ax.v_max, tick_step(ax.v_max)))
-    _insert(worksheet, state, "state")
+    _insert(worksheet, state, "state", say)
 
     _spring_chart(workbook, worksheet, sheet)
 
@@ -82,7 +82,7 @@ def add(workbook, worksheet, sheet) -> None:
     p, u, v = sheet.params, sheet.u, sheet.v
     e_max = symmetric_bound(1.1 * float(0.5 * p.m * v[0] * v[0] + 0.5 * p.k * u[0] * u[0]))
     energy.set_y_axis(axis(say["e_axis"], 0, e_max, tick_step(e_max)))
-    _insert(worksheet, energy, "energy")
+    _insert(worksheet, energy, "energy", say)
 
 
 def _spring_chart(workbook, worksheet, sheet) -> None:
@@ -113,4 +113,4 @@ def _spring_chart(workbook, worksheet, sheet) -> None:
     ch.set_x_axis(axis(say["x_axis"], -x_half, x_half, None, visible=False, crossing=-x_half,
                        major_gridlines={"visible": False}))
     ch.set_y_axis(axis(say["y_axis"], y_lo, y_hi, step))
-    _insert(worksheet, ch, "spring")
+    _insert(worksheet, ch, "spring", say)

@@ -63,7 +63,7 @@ def add(workbook, worksheet, sheet) -> None:
     _methods(u, sheet, "u")
     u.set_x_axis(axis(say["t_axis"], 0, ax.t_max, nice_bound(ax.t_max / 5)))
     u.set_y_axis(axis(say["u_axis"], -ax.u_max, ax.u_max, tick_step(ax.u_max)))
-    insert(worksheet, u, L.cells["chart"], PLACES["u"])
+    insert(worksheet, u, L.cells["chart"], PLACES["u"], say["numerics_u_alt"])
 
     lo, hi = energy_bounds(sheet.finished_energy, [m.energy for m in sheet.finished.values()])
     e = _chart(workbook, say["numerics_energy"])
@@ -75,7 +75,7 @@ def add(workbook, worksheet, sheet) -> None:
     _methods(e, sheet, "energy")
     e.set_x_axis(axis(say["t_axis"], 0, ax.t_max, nice_bound(ax.t_max / 5)))
     e.set_y_axis(axis(say["e_axis"], lo, hi, None, log_base=10, crossing=lo, num_format="0E+0"))
-    insert(worksheet, e, L.cells["chart"], PLACES["energy"])
+    insert(worksheet, e, L.cells["chart"], PLACES["energy"], say["numerics_energy_alt"])
 
 
 def _methods(chart, sheet, column: str) -> None:

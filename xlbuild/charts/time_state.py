@@ -26,7 +26,8 @@ GRID_PX = 60  # gridlines at least this many pixels apart
 
 def add(workbook, worksheet, sheet) -> None:
     """Insert the x'y' chart of `sheet`, a sheets.time_state.TimeStateSheet."""
-    worksheet.insert_chart(L.cells["chart"], chart(workbook, sheet), {"object_position": 3})
+    worksheet.insert_chart(L.cells["chart"], chart(workbook, sheet),
+                           {"object_position": 3, "description": sheet.texts["charts"]["time_state_alt"]})
 
 
 def cached(series: dict, xs, ys) -> dict:
