@@ -5,7 +5,9 @@ column widths the file stores. Reads the file alone (openpyxl), none of xlbuild'
 A text runs past its cell into empty neighbours: rightwards when left-aligned, leftwards when
 right-aligned, and stops at a cell that holds anything (a formula that shows "" too) or at the
 print area's edge. A formula's texts are every string literal it holds, so a warning that
-appears only when a scroll bar moves is measured too.
+appears only when a scroll bar moves is measured too. A wrapped text is broken into lines at
+spaces within its column and must fit its row's height (Carlito's line: its Windows ascent and
+descent, 1.22 em).
 """
 from __future__ import annotations
 
@@ -55,9 +57,40 @@ class Cut:
     text: str
     need: float
     room: float
+    unit: str = "px"  # "pt" for a wrapped text's height
 
     def __str__(self) -> str:
-        return f"{self.sheet}!{self.cell} {self.text!r}: {self.need:.0f} px in {self.room:.0f} px"
+        return f"{self.sheet}!{self.cell} {self.text!r}: {self.need:.0f} {self.unit} in {self.room:.0f} {self.unit}"
+
+
+DEFAULT_ROW_PT = 15
+
+
+@functools.cache
+def line_pt(size: float = 11) -> float:
+    """The height of one line of Carlito at `size` points."""
+    font = TTFont(FONTS / "Carlito-Regular.ttf")
+    os2 = font["OS/2"]
+    return (os2.usWinAscent + os2.usWinDescent) / font["head"].unitsPerEm * size
+
+
+def wrapped_lines(text: str, width_px: float, size: float = 11, bold: bool = False,
+                  italic: bool = False) -> int:
+    """How many lines `text` takes wrapped at spaces in `width_px` (a word wider than the line
+    takes as many lines as its width needs)."""
+    space = text_px(" ", size, bold, italic)
+    lines, used = 0, None
+    for paragraph in text.split("\n"):
+        lines, used = lines + 1, 0.0
+        for word in paragraph.split():
+            w = text_px(word, size, bold, italic)
+            if used and used + space + w > width_px:
+                lines, used = lines + 1, 0.0
+            if w > width_px:
+                lines += int(w // width_px)
+                w = w % width_px
+            used = used + (space if used else 0) + w
+    return lines
 
 
 def cut_texts(path: Path) -> list[Cut]:
@@ -77,7 +110,15 @@ def cut_texts(path: Path) -> list[Cut]:
         for row in ws.iter_rows():
             for c in row:
                 value = c.value
-                if not isinstance(value, str) or c.alignment.wrap_text:
+                if not isinstance(value, str):
+                    continue
+                if c.alignment.wrap_text:
+                    font = c.font
+                    size = font.sz or 11
+                    lines = wrapped_lines(value, px(c.column) - 2 * SLACK_PX, size, bool(font.b), bool(font.i))
+                    height = ws.row_dimensions[c.row].height or DEFAULT_ROW_PT
+                    if lines * line_pt(size) > height:
+                        out.append(Cut(ws.title, c.coordinate, value, lines * line_pt(size), height, "pt"))
                     continue
                 texts = LITERAL.findall(value) if value.startswith("=") else [value]
                 font = c.font

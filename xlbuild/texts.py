@@ -60,10 +60,11 @@ class LanguageError(ParameterError):
 
 
 def check_lang(code: str, option: str = "--lang") -> str:
-    """`code` if xlbuild speaks it, else a LanguageError naming `option` and the codes."""
-    if code not in LANGS:
+    """The language `code` names ('pt', ' PT ' too), else a LanguageError naming `option` and
+    the codes xlbuild speaks."""
+    if code.strip().lower() not in LANGS:
         raise LanguageError(f"{option} must be one of {', '.join(LANGS)}; got {shown(code)}")
-    return code
+    return code.strip().lower()
 
 
 @functools.cache
