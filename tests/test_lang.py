@@ -16,13 +16,14 @@ from pathlib import Path
 
 import pytest
 from batch import gnumeric_batch, libreoffice_batch
-from spreadsheets import stored_values
+from spreadsheets import cell, stored_values
 from students import model_student, write
 from test_sweep import differences_from_cache, error_cells
 from test_texts import REFERENCES, _strings, shown_texts
 from text_fit import cut_texts
 
 from xlbuild import classset, exercise, grading, texts, workbook
+from xlbuild.layout import MASS_SPRING as MS
 from xlbuild.params import Params
 
 TEMPLATES = Path(__file__).resolve().parents[1] / "templates"
@@ -114,7 +115,8 @@ def books(tmp_path_factory) -> dict[tuple[str, str], Path]:
         out[lang, "some tasks"] = _put(folder / f"{lang}-some.xlsx",
                                        exercise.package(exercise.build(Params(), some, texts=words)))
         for name, p in SHOWN_TOO.items():
-            out[lang, name] = _put(folder / f"{lang}-{name}.xlsx", workbook.package(workbook.build(p, texts=words)))
+            data = workbook.package(workbook.build(p, texts=words))
+            out[lang, name] = _put(folder / f"{lang}-{name}.xlsx", data)
         out[lang, "class"] = folder / f"{lang}-class.xlsx"
         classset.build_one(classset.Job(Params(m=2), "s1", "Ada Lovelace", 0, None, False,
                                         str(out[lang, "class"]), lang))
@@ -231,9 +233,6 @@ def test_programs_compute_the_languages_texts_as_cached(recalculated, lang):
 def test_the_recalculated_texts_are_the_languages(recalculated):
     """The harness: the over-damped Portuguese workbook's regime cell reads Portuguese."""
     lo, _, _ = recalculated["pt", "over"]
-    from xlbuild.layout import MASS_SPRING as MS
-    from spreadsheets import cell
-
     assert cell(lo[MS.name], MS.cells["regime"]) == flat(_load("pt"))["regime.over"]
 
 
@@ -294,4 +293,5 @@ def test_a_bad_lang_in_a_roster_names_its_row(tmp_path):
     roster.write_text("id,name,lang\ns1,Ana,pt\ns2,Bo,klingon\n", encoding="utf-8")
     r = _run(tmp_path, "class", str(roster), "-o", "set")
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
-    assert "roster row 3 (id 's2')" in r.stderr and "column lang" in r.stderr and not (tmp_path / "set").exists()
+    assert "roster row 3 (id 's2')" in r.stderr and "column lang" in r.stderr
+    assert not (tmp_path / "set").exists()

@@ -100,7 +100,8 @@ def books(tmp_path_factory):
 def test_the_text_reader_reads_texts(books):
     """The harness: it finds a label, a formula's text, a chart title and an alt text."""
     texts = shown_texts(books["finished.xlsm"])
-    assert {"Parameters", "over-damped", "Time–displacement", "Scroll bar for the mass m (kg), from 0.1 to 20"} <= texts
+    assert {"Parameters", "over-damped", "Time–displacement",
+            "Scroll bar for the mass m (kg), from 0.1 to 20"} <= texts
     assert len(shown_texts(books["exercise.xlsm"])) > 80
     assert "Prepared for Ada Lovelace (id s1)" in shown_texts(books["class.xlsx"])
     assert _literals('=IF(A1="",NA(),"a ""b"" c")') == ["", 'a "b" c']

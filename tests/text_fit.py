@@ -60,7 +60,8 @@ class Cut:
     unit: str = "px"  # "pt" for a wrapped text's height
 
     def __str__(self) -> str:
-        return f"{self.sheet}!{self.cell} {self.text!r}: {self.need:.0f} {self.unit} in {self.room:.0f} {self.unit}"
+        where = f"{self.sheet}!{self.cell} {self.text!r}"
+        return f"{where}: {self.need:.0f} {self.unit} in {self.room:.0f} {self.unit}"
 
 
 DEFAULT_ROW_PT = 15
@@ -104,7 +105,7 @@ def cut_texts(path: Path) -> list[Cut]:
         last = range_boundaries(area.split("!")[-1].replace("$", ""))[2] if area else ws.max_column
         taken = {(c.row, c.column) for row in ws.iter_rows() for c in row if c.value is not None}
 
-        def px(col: int) -> float:
+        def px(col: int, widths=widths) -> float:
             return column_px(widths.get(get_column_letter(col), DEFAULT_WIDTH))
 
         for row in ws.iter_rows():
@@ -115,7 +116,8 @@ def cut_texts(path: Path) -> list[Cut]:
                 if c.alignment.wrap_text:
                     font = c.font
                     size = font.sz or 11
-                    lines = wrapped_lines(value, px(c.column) - 2 * SLACK_PX, size, bool(font.b), bool(font.i))
+                    inside = px(c.column) - 2 * SLACK_PX
+                    lines = wrapped_lines(value, inside, size, bool(font.b), bool(font.i))
                     height = ws.row_dimensions[c.row].height or DEFAULT_ROW_PT
                     if lines * line_pt(size) > height:
                         out.append(Cut(ws.title, c.coordinate, value, lines * line_pt(size), height, "pt"))

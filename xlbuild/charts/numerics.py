@@ -17,8 +17,9 @@ from . import BLUE, Axes, axis, insert, line_series, nice_bound, scatter, tick_s
 
 L = SHEETS["numerics"]
 SHEET = L.name
-# Okabe–Ito colours: told apart under the common colour-vision deficiencies (issue 16)
-COLOURS = {"euler": "#D55E00", "euler_cromer": "#009E73", "rk4": "#CC79A7"}
+# Okabe–Ito colours, told apart under deuteranopia and protanopia (tests/test_access.py): RK4 black
+# and dashed, since its reddish purple came within 15 of Euler–Cromer's green under deuteranopia
+COLOURS = {"euler": "#D55E00", "euler_cromer": "#009E73", "rk4": "#000000"}
 PLACES = {"u": (0, 0, 620, 330), "energy": (0, 340, 620, 330)}  # x, y offset, width, height (px)
 PLOT = {"x": 0.12, "y": 0.12, "width": 0.84, "height": 0.62}
 DECADES = 30  # the energy axis spans at most this many powers of ten below its top
