@@ -16,6 +16,7 @@ from pathlib import Path
 
 import pytest
 from batch import gnumeric_batch, libreoffice_batch
+from opc_check import check_package
 from spreadsheets import cell, stored_values
 from students import model_student, write
 from test_sweep import differences_from_cache, error_cells
@@ -173,6 +174,14 @@ def test_every_text_of_the_language_is_shown(books, lang):
         if not all(f in haystack for f in fragments):
             missing.append(key)
     assert not missing, missing
+
+
+@pytest.mark.parametrize("kind", [*KINDS, "class"])
+@pytest.mark.parametrize("lang", texts.LANGS)
+def test_every_language_passes_the_package_checks(books, lang, kind):
+    """Every part well-formed, every relationship resolved, every content type declared (the
+    Open XML SDK's rules are tests/test_openxml_audit.py's, for every language too)."""
+    check_package(books[lang, kind])
 
 
 def test_the_languages_differ_where_they_should(books):

@@ -32,6 +32,7 @@ from openxml_audit import FileFormat, OpenXmlValidator
 from test_excel_form import SHEETS, Book, X, q, read_sheet
 
 from xlbuild import classset
+from xlbuild.exercise import TASKS
 from xlbuild.params import Params
 from xlbuild.workbook import save
 
@@ -58,6 +59,9 @@ CLASS_VARIANTS = {
     "class-finished.xlsx": (dict(m=2.5, k=90), None, ".xlsx", 'Zoë <&> "O\'Brien" 😀 ' + "é" * 200),
     "class-exercise.xlsm": ({}, ("OMEGA_ALPHA", "U", "V", "PROJECTION"), ".xlsm", "Ana Silva"),
 }
+# every language's workbooks (issue 16), as a class set writes them: id -> (lang, tasks)
+LANG_VARIANTS = {f"{lang}-{kind}.xlsm": (lang, tasks) for lang in ("pt", "es", "fr", "de")
+                 for kind, tasks in (("finished", None), ("exercise", tuple(t.name for t in TASKS)))}
 NO_FINDINGS = "expected to open cleanly (no findings)"
 
 
@@ -115,6 +119,10 @@ def built(tmp_path_factory) -> dict[str, Path]:
         paths[name] = out / f"class{i}{suffix}"
         classset.build_one(classset.Job(Params(**params), f"id-{i}", student, 7, tasks,
                                         suffix == ".xlsm", str(paths[name])))
+    for i, (name, (lang, tasks)) in enumerate(LANG_VARIANTS.items()):
+        paths[name] = out / f"lang{i}.xlsm"
+        classset.build_one(classset.Job(Params(), f"id-{lang}", "Inês Côrte-Real", 7, tasks, True,
+                                        str(paths[name]), lang))
     default = paths["figure2.xlsx"]
     order, attribute = _out_of_order(default), _undeclared_attribute(default)
     paths["broken-order"] = _rezip(default, out / "order.xlsx", dict([order]))
@@ -143,7 +151,7 @@ def audit(built) -> dict[tuple[str, str, int], tuple[bool, list[str], list[str]]
 
 
 @pytest.mark.parametrize("file_format", [f.value for f in FORMATS])
-@pytest.mark.parametrize("variant", [*VARIANTS, *CLASS_VARIANTS])
+@pytest.mark.parametrize("variant", [*VARIANTS, *CLASS_VARIANTS, *LANG_VARIANTS])
 def test_every_variant_has_no_finding(audit, variant, file_format):
     """The SDK's schema and semantic rules find nothing in the workbook (all findings listed)."""
     is_valid, findings, _ = audit[variant, file_format, 0]
