@@ -3,8 +3,8 @@ advance widths (the font with Calibri's metrics that LibreOffice draws Calibri w
 column widths the file stores. Reads the file alone (openpyxl), none of xlbuild's estimates.
 
 A text runs past its cell into empty neighbours: rightwards when left-aligned, leftwards when
-right-aligned, and stops at a cell that holds anything (a formula that shows "" too) or at the
-print area's edge. A formula's texts are every string literal it holds, so a warning that
+right-aligned, and stops at a cell that holds anything (a formula that shows "" too), at a chart
+(which would hide it) or at the print area's edge. A formula's texts are every string literal it holds, so a warning that
 appears only when a scroll bar moves is measured too. A wrapped text is broken into lines at
 spaces within its column and must fit its row's height (Carlito's line: its Windows ascent and
 descent, 1.22 em).
@@ -104,6 +104,10 @@ def cut_texts(path: Path) -> list[Cut]:
         area = ws.print_area
         last = range_boundaries(area.split("!")[-1].replace("$", ""))[2] if area else ws.max_column
         taken = {(c.row, c.column) for row in ws.iter_rows() for c in row if c.value is not None}
+        for chart in ws._charts:  # openpyxl reads each chart's anchor: 0-based from and to cells
+            start, end = chart.anchor._from, chart.anchor.to
+            taken |= {(r + 1, k + 1) for r in range(start.row, end.row + 1)
+                      for k in range(start.col, end.col + 1)}
 
         def px(col: int, widths=widths) -> float:
             return column_px(widths.get(get_column_letter(col), DEFAULT_WIDTH))
