@@ -283,17 +283,18 @@ def fit_texts(sheet: Sheet, widths: dict[str, float], print_area: str) -> dict[s
     longest label."""
     out = dict(widths)
     last = rc(print_area.split(":")[1])[1]
-    taken = {(c.row, c.col) for c in sheet.cells if c.content is not None}
+    shown = [c for c in sheet.cells if isinstance(c.content, str) and c.style in UNWRAPPED
+             and (not c.content.startswith("=") or '"' in c.content)]  # not a formula with no text
+    rows = {c.row for c in shown}
+    taken = {(c.row, c.col) for c in sheet.cells if c.row in rows and c.content is not None}
     for block in sheet.arrays:
         (r0, c0), (r1, c1) = (rc(x) for x in (block.span.split(":") + [block.span])[:2])
-        taken |= {(r, c) for r in range(r0, r1 + 1) for c in range(c0, c1 + 1)}
+        taken |= {(r, c) for r in range(r0, r1 + 1) if r in rows for c in range(c0, c1 + 1)}
 
     def width(col: int) -> float:
         return out.get(col_name(col), DEFAULT_WIDTH)
 
-    for cell in sheet.cells:
-        if cell.style not in UNWRAPPED or not isinstance(cell.content, str):
-            continue
+    for cell in shown:
         texts = LITERAL.findall(cell.content) if cell.is_formula else [cell.content]
         need = max((text_width(t, cell.style) for t in texts if t), default=0)
         step = -1 if STYLES.get(cell.style, {}).get("align") == "right" else 1
