@@ -19,9 +19,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 from colorspacious import cspace_convert, deltaE
+from workbooks import in_every_language
 
-from xlbuild import exercise, texts, workbook
-from xlbuild.params import Params
+from xlbuild import texts
 
 LANG_DIR = Path(__file__).resolve().parents[1] / "templates" / "lang"
 NS = {"c": "http://schemas.openxmlformats.org/drawingml/2006/chart",
@@ -39,15 +39,7 @@ def _said(lang: str) -> dict:
 
 @pytest.fixture(scope="module")
 def books(tmp_path_factory) -> dict[tuple[str, str], Path]:
-    folder = tmp_path_factory.mktemp("access")
-    out = {}
-    for lang in texts.LANGS:
-        words = texts.load(lang)
-        for kind, sheets, package in (("finished", workbook.build(Params(), texts=words), workbook.package),
-                                      ("exercise", exercise.build(Params(), texts=words), exercise.package)):
-            out[lang, kind] = folder / f"{lang}-{kind}.xlsm"
-            out[lang, kind].write_bytes(package(sheets, True))
-    return out
+    return in_every_language(tmp_path_factory.mktemp("access"))
 
 
 def _parts(path: Path, pattern: str) -> dict[str, str]:

@@ -22,6 +22,7 @@ from students import model_student, write
 from test_sweep import differences_from_cache, error_cells
 from test_texts import REFERENCES, _strings, shown_texts
 from text_fit import cut_texts
+from workbooks import in_every_language
 
 from xlbuild import classset, exercise, grading, texts, workbook
 from xlbuild.layout import MASS_SPRING as MS
@@ -105,13 +106,9 @@ SHOWN_TOO = {"over": Params(c=107.1), "coarse": Params(dt=0.5), "short": Params(
 def books(tmp_path_factory) -> dict[tuple[str, str], Path]:
     """(lang, kind) -> the .xlsm of the default inputs; (lang, 'class') a class set's file."""
     folder = tmp_path_factory.mktemp("lang")
-    out = {}
+    out = in_every_language(folder)
     for lang in texts.LANGS:
         words = texts.load(lang)
-        out[lang, "finished"] = _put(folder / f"{lang}-finished.xlsm",
-                                     workbook.package(workbook.build(Params(), texts=words), True))
-        out[lang, "exercise"] = _put(folder / f"{lang}-exercise.xlsm",
-                                     exercise.package(exercise.build(Params(), texts=words), True))
         some = exercise.choose("U")[0]  # the other tasks "filled in for you"
         out[lang, "some tasks"] = _put(folder / f"{lang}-some.xlsx",
                                        exercise.package(exercise.build(Params(), some, texts=words)))

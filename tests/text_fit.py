@@ -4,10 +4,10 @@ column widths the file stores. Reads the file alone (openpyxl), none of xlbuild'
 
 A text runs past its cell into empty neighbours: rightwards when left-aligned, leftwards when
 right-aligned, and stops at a cell that holds anything (a formula that shows "" too), at a chart
-(which would hide it) or at the print area's edge. A formula's texts are every string literal it holds, so a warning that
-appears only when a scroll bar moves is measured too. A wrapped text is broken into lines at
-spaces within its column and must fit its row's height (Carlito's line: its Windows ascent and
-descent, 1.22 em).
+(which would hide it) or at the print area's edge. A formula's texts are every string literal
+it holds, so a warning that appears only when a scroll bar moves is measured too. A wrapped
+text is broken into lines at spaces within its column and must fit its row's height (Carlito's
+line: its Windows ascent and descent, 1.22 em).
 """
 from __future__ import annotations
 

@@ -23,6 +23,20 @@ def build(tmp_path: Path, name: str = "wb.xlsx", **params) -> Path:
     return save(Params(**params), tmp_path / name)
 
 
+def in_every_language(folder: Path) -> dict[tuple[str, str], Path]:
+    """(lang, 'finished' or 'exercise') -> that language's .xlsm of figure 2, in `folder`."""
+    from xlbuild import exercise, texts, workbook
+
+    out = {}
+    for lang in texts.LANGS:
+        words = texts.load(lang)
+        for kind, sheets, package in (("finished", workbook.build(Params(), texts=words), workbook.package),
+                                      ("exercise", exercise.build(Params(), texts=words), exercise.package)):
+            out[lang, kind] = folder / f"{lang}-{kind}.xlsm"
+            out[lang, kind].write_bytes(package(sheets, True))
+    return out
+
+
 def cached(path: Path) -> dict[str, dict[str, object]]:
     """Sheet -> cell -> the value stored in the file (what a student sees without recalc)."""
     wb = openpyxl.load_workbook(path, data_only=True)
