@@ -66,16 +66,19 @@ def _corners():
     all at their maximum, and the mixed extremes of m, c and k (light and stiff, heavy and soft,
     light with the strongest damping), with the time bar at t = 0 and at the end."""
     from xlbuild import workbook
+    from xlbuild.layout import SHEETS
 
-    bars = {b.name.split()[0]: b for s in workbook.build() for b in s.scroll_bars}
+    # each bar by the name of the cell it drives (the layout's): m, c, k, u0, v0, time, theta_v, …
+    names = {(s.name, anchor): name for s in SHEETS.values() for name, anchor in s.scroll_bars.items()}
+    bars = {names[b.sheet, b.anchor]: b for s in workbook.build() for b in s.scroll_bars}
     lo = {k: b.min for k, b in bars.items()}
     hi = {k: b.max for k, b in bars.items()}
     mixes = [
         dict(lo), dict(hi),
         dict(lo, c=hi["c"]),                          # lightest, softest, strongest damping
         dict(hi, c=lo["c"]),                          # heaviest, stiffest, undamped
-        dict(lo, k=hi["k"], c=lo["c"], **{"t": hi["t"]}),  # fastest oscillation
-        dict(hi, k=lo["k"], **{"t": lo["t"]}),        # heaviest, softest, damped, t = 0
+        dict(lo, k=hi["k"], c=lo["c"], time=hi["time"]),  # fastest oscillation
+        dict(hi, k=lo["k"], time=lo["time"]),         # heaviest, softest, damped, t = 0
     ]
     return bars, mixes
 

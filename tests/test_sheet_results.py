@@ -6,7 +6,7 @@ import dataclasses
 
 import pytest
 
-from xlbuild import charts, workbook
+from xlbuild import charts, texts, workbook
 from xlbuild.sheets import Sheet
 from xlbuild.sheets.mass_spring import MassSpringSheet
 from xlbuild.sheets.numerics import NumericsSheet
@@ -46,4 +46,4 @@ def test_a_chart_of_a_sheet_without_its_data_fails_loudly():
     wb = xlsxwriter.Workbook(io.BytesIO(), {"in_memory": True})
     ws = wb.add_worksheet("TimeState")
     with pytest.raises(AttributeError):
-        charts.add(wb, ws, Sheet("TimeState"))
+        charts.add(wb, ws, Sheet("TimeState", texts.EN))
