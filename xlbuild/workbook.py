@@ -278,9 +278,10 @@ def text_width(text: str, style: str | None) -> float:
 def fit_texts(sheet: Sheet, widths: dict[str, float], print_area: str) -> dict[str, float]:
     """`widths` widened where a text would be cut off: a label whose text runs past its cell
     into a neighbour that is not empty (a right-aligned label leftwards, the others rightwards,
-    within the print area). A formula's text is each string its formula can give, so the
-    widest warning fits whatever the scroll bars do. The column widths follow the language's
-    longest label."""
+    within the print area). The last column the text reaches widens (an empty one it runs
+    over, else its own), so the labels beside it keep their places. A formula's text is each
+    string its formula can give, so the widest warning fits whatever the scroll bars do. The
+    column widths follow the language's longest label."""
     out = dict(widths)
     last = rc(print_area.split(":")[1])[1]
     shown = [c for c in sheet.cells if isinstance(c.content, str) and c.style in UNWRAPPED
@@ -302,7 +303,8 @@ def fit_texts(sheet: Sheet, widths: dict[str, float], print_area: str) -> dict[s
         while have < need and 0 <= col <= last and (cell.row, col) not in taken:
             have, col = have + width(col), col + step
         if have < need:
-            out[col_name(cell.col)] = width(cell.col) + need - have
+            reached = col - step if 0 <= col - step <= last else cell.col
+            out[col_name(reached)] = width(reached) + need - have
     return out
 
 
