@@ -9,7 +9,8 @@ from workbooks import build
 
 # measured with --durations (README, Tests): the sweep ~5 min, the formulas engine ~4 min, …
 SLOWEST_FIRST = ("test_sweep.py", "test_formulas_engine.py", "test_interactivity.py",
-                 "test_exercise.py", "test_check.py", "test_lang.py", "test_openxml_audit.py", "test_real_programs.py",
+                 "test_exercise.py", "test_check.py", "test_lang.py", "test_openxml_audit.py",
+                 "test_real_programs.py",
                  "test_time_state.py", "test_paper_figures.py", "test_classset.py", "test_untrusted.py")
 
 

@@ -24,7 +24,7 @@ from test_texts import REFERENCES, _strings, shown_texts
 from text_fit import cut_texts
 from workbooks import in_every_language
 
-from xlbuild import classset, exercise, grading, texts, workbook
+from xlbuild import classset, exercise, gradebook, grading, texts, workbook
 from xlbuild.layout import MASS_SPRING as MS
 from xlbuild.params import Params
 
@@ -244,18 +244,32 @@ def test_the_recalculated_texts_are_the_languages(recalculated):
 
 def test_check_grades_a_file_in_any_language(tmp_path):
     """A model student's German and Portuguese exercises, graded together with an English one:
-    every task right in each (the grader reads cells and formulas, not words)."""
+    every task right in each (the grader reads cells and formulas, not words). A Portuguese
+    student's empty exercise gets its feedback in Portuguese, the manifest saying so; the
+    gradebook's words stay English."""
     files = []
     for lang in ("en", "de", "pt"):
         words = texts.load(lang)
         fin = write(tmp_path / f"fin-{lang}.xlsx", workbook.build(Params(), texts=words))
         ex = write(tmp_path / f"ex-{lang}.xlsx", exercise.build(Params(), texts=words))
         files.append(model_student(fin, ex, tmp_path / f"back-{lang}.xlsx"))
-    graded, unchecked = grading.grade_files(files)
+    empty = tmp_path / "empty-pt.xlsx"
+    empty.write_bytes((tmp_path / "ex-pt.xlsx").read_bytes())
+    row = {"id": "p1", "name": "Inês Côrte-Real", "email": "", "file": empty.name, "tasks": "", "lang": "pt"}
+    graded, unchecked = grading.grade_files([*files, empty], [row])
     assert not unchecked
     n = len(exercise.TASKS)
-    assert sorted((g.file.name, g.score, g.max_score) for g in graded) == sorted(
-        (f.name, n, n) for f in files)
+    by_name = {g.file.name: g for g in graded}
+    assert {f.name: (by_name[f.name].score, by_name[f.name].max_score) for f in files} == {
+        f.name: (n, n) for f in files}
+    pt = flat(_load("pt"))
+    g = by_name[empty.name]
+    assert g.score == 0 and all(t.why == EN["grading.empty"] for t in g.tasks)  # the gradebook's
+    text = gradebook.feedback_text(g)
+    assert text.startswith(pt["feedback.hello"].format(name="Inês Côrte-Real"))
+    assert pt["grading.empty"] in text and EN["grading.empty"] not in text
+    assert pt["tasks.U.title"] in text
+    assert gradebook.feedback_text(by_name["back-de.xlsx"]).startswith(EN["feedback.hello_unnamed"])
 
 
 # -- choosing the language ------------------------------------------------------------------------

@@ -19,11 +19,11 @@ import os
 import unicodedata
 from pathlib import Path
 
-from . import exercise
+from . import exercise, texts
 from .classset import csv_cell, file_name
-from .grading import Graded, Student, Unchecked
+from .grading import Graded, Said, Student, Unchecked
 from .output import write_atomic
-from .texts import EN
+from .texts import EN, Texts
 
 FORMATS = ("plain", "moodle", "canvas")
 NAME_WIDTH = 24  # terminal columns of a name (or an id) in the table
@@ -91,10 +91,10 @@ def _pad(text: str, width: int) -> str:
     return text + " " * (width - _width(text))
 
 
-def _title(task: str) -> str:
+def _title(task: str, words: Texts = EN) -> str:
     """'V, the velocity v(t)': a task's name with the exercise's title for it, if it has one."""
     known = exercise.BY_NAME.get(task)
-    return f"{_plain(task, 60)}, {EN.task(task).title}" if known else _plain(task, 60)
+    return f"{_plain(task, 60)}, {words.task(task).title}" if known else _plain(task, 60)
 
 
 def _task_columns(graded: list[Graded], tasks: tuple[str, ...] = ()) -> list[str]:
@@ -130,32 +130,50 @@ def table(graded: list[Graded], unchecked: list[Unchecked], tasks: tuple[str, ..
 
 # -- feedback ---------------------------------------------------------------------------------
 
-def feedback_text(g: Graded) -> str:
-    """A short plain-text feedback for the student of `g`: the score, then each wrong task with
-    its first wrong cell and the likely mistake, each right task, and what is wrong with the
-    file's identity; stranger's text made printable, so it can be mailed or printed as is."""
+def language(g: Graded) -> Texts:
+    """The language of `g`'s student: the manifest's `lang` for them (the class set's), else
+    English. The file's own word is not asked: it is a stranger's."""
+    code = (g.student.columns.get("lang") or "").strip() if g.student else ""
+    try:
+        return texts.load(texts.check_lang(code)) if code else EN
+    except texts.LanguageError:
+        return EN
+
+
+def _in(words: Texts, said: str) -> str:
+    """A verdict (grading.Said) in the language of `words`; any other text as it is."""
+    return said.in_language(words) if isinstance(said, Said) else said
+
+
+def feedback_text(g: Graded, words: Texts | None = None) -> str:
+    """A short plain-text feedback for the student of `g`, in `words`' language (by default the
+    student's, `language`): the score, then each wrong task with its first wrong cell and the
+    likely mistake, each right task, and what is wrong with the file's identity; stranger's
+    text made printable, so it can be mailed or printed as is."""
+    words = words or language(g)
+    say = words["feedback"]
     name = _plain(g.student.name, 100) if g.student else ""
-    lines = [SAY["hello"].format(name=name) if name else SAY["hello_unnamed"], ""]
+    lines = [say["hello"].format(name=name) if name else say["hello_unnamed"], ""]
     file = _plain(g.file.name, 100)
     if g.max_score:
-        lines.append(SAY["checked_one" if g.max_score == 1 else "checked"].format(
+        lines.append(say["checked_one" if g.max_score == 1 else "checked"].format(
             file=file, score=g.score, max=g.max_score))
     else:
-        lines.append(SAY["none_found"].format(file=file))
+        lines.append(say["none_found"].format(file=file))
     wrong = [t for t in g.tasks if not t.passed]
     right = [t for t in g.tasks if t.passed]
     if wrong:
-        lines += ["", SAY["again"]]
+        lines += ["", say["again"]]
         for t in wrong:
-            cell, why = _plain(t.cell or "", 60), _plain(t.why, TEXT_CUT)
-            where = SAY["first_wrong"].format(cell=cell) if cell else SAY["not_yet"]
-            lines.append(f"- {_title(t.task)}: {where}" + (f": {why}" if why else "") + ".")
+            cell, why = _plain(t.cell or "", 60), _plain(_in(words, t.why), TEXT_CUT)
+            where = say["first_wrong"].format(cell=cell) if cell else say["not_yet"]
+            lines.append(f"- {_title(t.task, words)}: {where}" + (f": {why}" if why else "") + ".")
     if right:
-        lines += ["", SAY["right_heading"]]
-        lines += [f"- {_title(t.task)}: {SAY['right']}." for t in right]
+        lines += ["", say["right_heading"]]
+        lines += [f"- {_title(t.task, words)}: {say['right']}." for t in right]
     if g.flags:
-        lines += ["", SAY["identity"]]
-        lines += [f"- {_plain(f, TEXT_CUT)}" for f in g.flags]
+        lines += ["", say["identity"]]
+        lines += [f"- {_plain(_in(words, f), TEXT_CUT)}" for f in g.flags]
     return "\n".join(lines) + "\n"
 
 

@@ -212,7 +212,31 @@ def expected(inputs: Inputs) -> Expected:
 READS = {"U": ("OMEGA_ALPHA", "TIME"), "V": ("OMEGA_ALPHA", "TIME"), "SPRING": ("TIME", "U"),
          "ANIMATION": ("TIME", "U", "V"), "PROJECTION": ("TIME", "U", "V", "ROTATION")}
 WHY = EN["grading"]  # the words of each verdict, templates/lang/en.toml
-ONLY_OWN = WHY["own_only"]
+
+
+class Said(str):
+    """A verdict in English words (the gradebook's, the JSON's, the console's) that keeps its
+    key of [grading] and its fields, so that a student's feedback can say it again in the
+    student's language (`in_language`)."""
+
+    def __new__(cls, key: str, **fields: str):
+        text = super().__new__(cls, WHY[key].format(**fields))
+        text.key, text.fields = key, fields
+        return text
+
+    def __reduce__(self):
+        return _said, (self.key, self.fields)
+
+    def in_language(self, words) -> str:
+        """The same verdict in the language of `words` (a texts.Texts)."""
+        return words["grading"][self.key].format(**self.fields)
+
+
+def _said(key: str, fields: dict) -> Said:
+    return Said(key, **fields)
+
+
+ONLY_OWN = Said("own_only")
 
 
 def formula_problem(task: Task, book, want: Expected) -> TaskResult | None:
@@ -224,7 +248,7 @@ def formula_problem(task: Task, book, want: Expected) -> TaskResult | None:
             if (r, c) in want.formulas[sheet] and not book.is_formula(sheet, r, c):
                 empty = book.values.get(sheet, {}).get((r, c)) in ("", None)
                 return TaskResult(task.name, False, f"{sheet}!{cell(r, c)}",
-                                  WHY["empty"] if empty else WHY["typed"])
+                                  Said("empty") if empty else Said("typed"))
     drift = _drift(book.formulas, blocks)
     return TaskResult(task.name, False, *drift) if drift else None
 
@@ -290,7 +314,7 @@ def likely(task: str, got: dict, spots: list[tuple[int, int]], inputs: Inputs) -
         upto = len(mine) - 1 if len(mine) > 2 else len(mine)  # a shift's last row reads past the table
         scale = max(float(np.max(np.abs(theirs[:upto]))), 1e-300)
         if np.max(np.abs(mine[:upto] - theirs[:upto])) <= 1e-6 * scale:
-            return WHY[name]
+            return Said(name)
     return None
 
 
@@ -335,7 +359,7 @@ def _likely_march(task: str, got: dict, spots: list[tuple[int, int]], p: Params)
             continue
         scale = max(float(np.max(np.abs(x[keep]))), 1e-300)
         if np.max(np.abs(mine[keep] - x[keep])) <= 1e-6 * scale:
-            return WHY[name]
+            return Said(name)
     return None
 
 
@@ -417,16 +441,16 @@ def _first_wrong(rows, want: list, places: list[tuple[int, int]]) -> tuple[int, 
     for (r, c), w in zip(places, want):
         g = rows.get((r, c))
         if isinstance(g, office.CellError) and g != w:
-            return r, c, WHY["gap" if g == "#N/A" else "error"].format(error=g)
+            return r, c, Said("gap" if g == "#N/A" else "error", error=str(g))
         wn, gn = _number(w), _number(g)
         if wn is None:
             if g != w and not (w in ("", None) and g in ("", None)):
-                return r, c, WHY["want_gap" if w == "#N/A" else "want_text"]
+                return r, c, Said("want_gap" if w == "#N/A" else "want_text")
             continue
         if gn is None:
-            return r, c, WHY["not_number"]
+            return r, c, Said("not_number")
         if abs(gn - wn) > tol:
-            return r, c, WHY["wrong"]
+            return r, c, Said("wrong")
     return None
 
 
@@ -451,8 +475,8 @@ def _drift(formulas, blocks) -> tuple[str, str] | None:
                 above, here = rc(x["col"] + x["row"]), rc(y["col"] + y["row"])
                 own = not x["sheet"] or x["sheet"].strip("$'.!") == sheet
                 if own and (sheet, above) in PARAMETER_CELLS and here != above:
-                    return (f"{sheet}!{cell(r1, c1)}", WHY["drift"].format(
-                        here=cell(*here), above=cell(*above), fixed=f"{x['col']}${x['row']}"))
+                    return (f"{sheet}!{cell(r1, c1)}", Said(
+                        "drift", here=cell(*here), above=cell(*above), fixed=f"{x['col']}${x['row']}"))
     return None
 
 
@@ -511,11 +535,11 @@ def identify(packages, manifest: list[dict[str, str]] | None) -> Identified:
         sid = pkg.properties.get("xlbuild.student_id", "").strip()
         named = by_file.get(pkg.path.name.casefold())
         if sid and named and named["id"] != sid:
-            flags.append(WHY["other_file"].format(named=printable(named["id"]), student=printable(sid)))
+            flags.append(Said("other_file", named=printable(named["id"]), student=printable(sid)))
         if not sid and named:
             sid = named["id"]
         if sid and manifest is not None and sid not in by_id:
-            flags.append(WHY["not_in_manifest"].format(student=printable(sid)))
+            flags.append(Said("not_in_manifest", student=printable(sid)))
         row = by_id.get(sid, {})
         name = row.get("name") or pkg.properties.get("xlbuild.student_name", "")
         student = Student(sid, name, row.get("email", ""), dict(row)) if sid else None
@@ -527,7 +551,7 @@ def identify(packages, manifest: list[dict[str, str]] | None) -> Identified:
     for paths in seen.values():
         for path in paths if len(paths) > 1 else ():
             others = ", ".join(p.name for p in paths if p != path)
-            out[path][1].append(WHY["twice"].format(others=printable(others)))
+            out[path][1].append(Said("twice", others=printable(others)))
     return {path: (student, tuple(flags)) for path, (student, flags) in out.items()}
 
 
