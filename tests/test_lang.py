@@ -227,13 +227,16 @@ def recalculated(books):
 def test_programs_compute_the_languages_texts_as_cached(recalculated, lang):
     """The regime, the Δt warnings, "none", "complex", "unstable": each language's strings
     inside the formulas are what LibreOffice and Gnumeric compute, and no cell is an error."""
+    checked = 0
     for (code, kind), (lo, gn, stored) in recalculated.items():
         if code != lang:
             continue
+        checked += 1
         p = vars(SHOWN_TOO.get(kind, Params()))
         for program, rows in (("LibreOffice", lo), ("Gnumeric", gn)):
             assert error_cells(rows) == [], (program, kind)
             assert differences_from_cache(rows, stored, p) == [], (program, kind)
+    assert checked == 3 + len(SHOWN_TOO)  # finished, exercise, some tasks and each of SHOWN_TOO
 
 
 def test_the_recalculated_texts_are_the_languages(recalculated):
@@ -295,7 +298,7 @@ def test_a_bad_lang_is_one_line_exit_2_and_no_file(tmp_path, args):
 
 def test_a_rosters_lang_column_chooses_each_students_language(tmp_path):
     roster = tmp_path / "roster.csv"
-    roster.write_text("id,name,lang\ns1,Ana Silva,pt\ns2,Max Muster,de\ns3,Jo Bloggs,\n", encoding="utf-8")
+    roster.write_text("id,name,lang\ns1,Ana Silva,PT\ns2,Max Muster, de \ns3,Jo Bloggs,\n", encoding="utf-8")
     r = _run(tmp_path, "class", str(roster), "-o", "set", "--lang", "es")
     assert r.returncode == 0, r.stderr
     with open(tmp_path / "set" / classset.MANIFEST, encoding="utf-8-sig") as f:

@@ -126,9 +126,8 @@ def plan(order: Order) -> tuple[Variant, ...]:
         drawn = variants.draw(order.seed, s.id, order.config)
         own = {k.casefold(): v for k, v in s.columns.items()}
         p = variants.with_overrides(drawn, own, where)
-        lang = (own.get("lang") or "").strip() or order.lang
         try:
-            texts.check_lang(lang, "column lang")
+            lang = texts.check_lang((own.get("lang") or "").strip() or order.lang, "column lang")
         except texts.LanguageError as e:
             raise ClassSetError(f"{where}: {e}") from None
         trouble = variants.problems(p, order.config)

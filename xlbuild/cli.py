@@ -88,10 +88,8 @@ def parser() -> argparse.ArgumentParser:
 
 
 def _lang(p: argparse.ArgumentParser, per_student: str = "") -> None:
-    from .texts import LANGS
-
     p.add_argument("--lang", action=_Once, metavar="CODE", default="en",
-                   help=f"the language of every text the workbook shows: {', '.join(LANGS)} "
+                   help=f"the language of every text the workbook shows: {', '.join(texts.LANGS)} "
                    f"(default en){per_student}; the formulas, symbols and sheet names are the "
                    "same in every language")
 
@@ -190,10 +188,9 @@ def main(argv: list[str] | None = None) -> int:
 def _unstable(sheets) -> str:
     """'Euler is', 'Euler and RK4 are', …: the methods of the Numerics sheet that reached the cap."""
     from .sheets.numerics import NumericsSheet
-    from .texts import EN
 
     nu = next((s for s in sheets if isinstance(s, NumericsSheet)), None)
-    names = [EN["charts"][name] for name, march in (nu.marches.items() if nu else ()) if march.capped]
+    names = [texts.EN["charts"][name] for name, march in (nu.marches.items() if nu else ()) if march.capped]
     if not names:
         return ""
     listed = names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]

@@ -67,10 +67,13 @@ def check_lang(code: str, option: str = "--lang") -> str:
     return code.strip().lower()
 
 
-@functools.cache
 def load(lang: str = "en") -> Texts:
-    """The texts of language `lang` (one of LANGS)."""
-    check_lang(lang)
+    """The texts of language `lang` (one of LANGS, in any case: check_lang's)."""
+    return _load(check_lang(lang))
+
+
+@functools.cache
+def _load(lang: str) -> Texts:
     with open(LANG_DIR / f"{lang}.toml", "rb") as f:
         return Texts(lang, tomllib.load(f))
 

@@ -289,7 +289,8 @@ def fit_texts(sheet: Sheet, widths: dict[str, float], print_area: str) -> dict[s
     rows = {c.row for c in shown}
     taken = {(c.row, c.col) for c in sheet.cells if c.row in rows and c.content is not None}
     for block in sheet.arrays:
-        (r0, c0), (r1, c1) = (rc(x) for x in (block.span.split(":") + [block.span])[:2])
+        first, _, end = block.span.partition(":")
+        (r0, c0), (r1, c1) = rc(first), rc(end or first)
         taken |= {(r, c) for r in range(r0, r1 + 1) if r in rows for c in range(c0, c1 + 1)}
 
     def width(col: int) -> float:
@@ -302,9 +303,8 @@ def fit_texts(sheet: Sheet, widths: dict[str, float], print_area: str) -> dict[s
         have, col = width(cell.col), cell.col + step
         while have < need and 0 <= col <= last and (cell.row, col) not in taken:
             have, col = have + width(col), col + step
-        if have < need:
-            reached = col - step if 0 <= col - step <= last else cell.col
-            out[col_name(reached)] = width(reached) + need - have
+        if have < need:  # col - step: the last column the text reached
+            out[col_name(col - step)] = width(col - step) + need - have
     return out
 
 

@@ -177,7 +177,7 @@ def _table(sh: Sheet, t: np.ndarray, exact: np.ndarray, marches: dict[str, model
         values[f"{name}_error"] = march.u - exact
         values[f"{name}_energy"] = march.energy
     values.update(zip(STAGES, marches["rk4"].stages))
-    sh.column_widths.update(_widths(values, sh.texts.cell_texts("numerics", L) | L.labels))
+    sh.column_widths.update(_widths(values, sh))
     first = {f"{name}_{x}": L.ref(f"{x}0") for name in METHODS for x in ("u", "v")}
     index = {n: col_index(c) for n, c in tab.columns.items()}
     cells = sh.cells
@@ -205,16 +205,17 @@ def _style(name: str) -> str:
 WIDEST = 14  # characters: beyond ±1e6 the cells turn scientific (workbook.SCIENTIFIC)
 
 
-def _widths(values: dict[str, np.ndarray], labels: dict[str, str]) -> dict[str, float]:
+def _widths(values: dict[str, np.ndarray], sh: Sheet) -> dict[str, float]:
     """Each column wide enough for its largest number in its format (up to WIDEST) and for its
-    header in `labels` (cell -> text)."""
+    header as `sh` holds it."""
     out = {}
+    header = L.tables["table"].header_row
     for name, col in L.tables["table"].columns.items():
         x = np.asarray(values[name], dtype=float)
         x = x[np.isfinite(x)]
         big = float(np.max(np.abs(x))) if x.size else 0.0
         digits = 9 if _style(name) == "numerics_small" or big >= 1e6 else len(f"{-big:.3f}")
-        out[col] = min(WIDEST, max(digits, len(labels.get(f"{col}{L.tables['table'].header_row}", ""))) + 2)
+        out[col] = min(WIDEST, max(digits, len(sh.content(f"{col}{header}") or "")) + 2)
     return out
 
 
