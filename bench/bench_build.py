@@ -32,8 +32,8 @@ import time
 
 import xlsxwriter
 
-from xlbuild import workbook
-from xlbuild.params import Params
+from xlbuild.build import workbook
+from xlbuild.core.params import Params
 
 
 def timed(fn, runs):

@@ -22,8 +22,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from students import MISTAKES, model_student, write  # noqa: E402  (the test suite's students)
 
-from xlbuild import classset, workbook  # noqa: E402
-from xlbuild.params import Params  # noqa: E402
+from xlbuild.build import workbook
+from xlbuild.classroom import classset  # noqa: E402
+from xlbuild.core.params import Params  # noqa: E402
 
 
 def returned(folder: Path, size: int) -> tuple[Path, Path]:

@@ -6,9 +6,9 @@ Run: python examples/parameter_studies.py [FOLDER]   (default: studies/)
 import sys
 from pathlib import Path
 
-from xlbuild.charts import Axes
-from xlbuild.params import Params
-from xlbuild.workbook import save
+from xlbuild.build.charts import Axes
+from xlbuild.build.workbook import save
+from xlbuild.core.params import Params
 
 FIG2 = dict(m=5.1, c=2.3, k=250, u0=1.9, v0=1.6)
 STUDIES = {

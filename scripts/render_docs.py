@@ -16,8 +16,8 @@ sys.path.insert(0, str(REPO / "tests"))
 
 from spreadsheets import render_png  # noqa: E402  the test harness: one way to render
 
-from xlbuild.params import Params  # noqa: E402
-from xlbuild.workbook import save  # noqa: E402
+from xlbuild.build.workbook import save  # noqa: E402
+from xlbuild.core.params import Params  # noqa: E402
 
 FIG2 = dict(m=5.1, c=2.3, k=250, u0=1.9, v0=1.6)
 STUDIES = {

@@ -42,7 +42,7 @@ LIBREOFFICE_TIMEOUT_S = 180
 @functools.cache
 def workbook_bytes(macros: bool = False) -> bytes:
     """xlbuild's default workbook (built once per process: every hostile file starts from it)."""
-    from xlbuild import workbook
+    from xlbuild.build import workbook
 
     return workbook.package(workbook.build(), macros=macros)
 
@@ -56,7 +56,7 @@ def workbook_xlsm(folder: Path, name: str = "workbook.xlsm") -> Path:
 
 
 def exercise_xlsx(folder: Path, name: str = "exercise.xlsx") -> Path:
-    from xlbuild import exercise
+    from xlbuild.build import exercise
 
     return _write(folder / name, exercise.package(exercise.build()))
 
@@ -64,8 +64,8 @@ def exercise_xlsx(folder: Path, name: str = "exercise.xlsx") -> Path:
 def classset_xlsx(folder: Path, student_id: str = "s1", student: str = "Ada", seed: int = 0,
                   name: str = "s1_Ada.xlsx") -> Path:
     """One class-set workbook, its student's id, name and seed in its custom properties."""
-    from xlbuild import classset
-    from xlbuild.params import Params
+    from xlbuild.classroom import classset
+    from xlbuild.core.params import Params
 
     path = folder / name
     classset.build_one(classset.Job(Params(), student_id, student, seed, None, False, os.fspath(path)))
@@ -205,7 +205,7 @@ def gnumeric_saved(folder: Path, source: Path, suffix: str = ".xlsx", stem: str 
 def encrypted_ole(folder: Path, name: str = "encrypted_ole.xlsx") -> Path:
     """A minimal OLE compound file with EncryptionInfo and EncryptedPackage streams, as a
     password-protected .xlsx is stored (the encryption itself is not real)."""
-    from xlbuild.vba import _build_cfb, _Entry
+    from xlbuild.build.vba import _build_cfb, _Entry
 
     info = struct.pack("<HHI", 4, 4, 0x40) + (
         b'<?xml version="1.0" encoding="UTF-8" standalone="yes"?>\r\n<encryption xmlns='
@@ -219,7 +219,7 @@ def encrypted_ole(folder: Path, name: str = "encrypted_ole.xlsx") -> Path:
 
 def old_xls(folder: Path, name: str = "old.xls.xlsx") -> Path:
     """An OLE compound file with a Workbook stream, as an Excel 97-2003 .xls (renamed)."""
-    from xlbuild.vba import _build_cfb, _Entry
+    from xlbuild.build.vba import _build_cfb, _Entry
 
     return _write(folder / name, _build_cfb([_Entry("Workbook", 2, b"\x09\x08" + bytes(5000))]))
 
@@ -464,7 +464,7 @@ def ods_foreign_macro(folder: Path, ods: Path, name: str = "foreign_macro.ods",
 def macro_xlsm(folder: Path, marker: Path, name: str = "macro.xlsm") -> Path:
     """xlbuild's .xlsm whose ThisWorkbook module has a Workbook_Open writing `marker`: a valid
     workbook that must never be opened with macros enabled."""
-    from xlbuild import vba, workbook
+    from xlbuild.build import vba, workbook
 
     sheets = workbook.build()
     entries = _entries(workbook.package(sheets, macros=True))
@@ -529,7 +529,7 @@ def zip64(folder: Path, name: str = "zip64.xlsx") -> Path:
 
 def renamed_sheet(folder: Path, name: str = "renamed_sheet.xlsx") -> Path:
     """A real workbook whose MassSpring sheet is called Sheet1."""
-    from xlbuild.layout import SHEETS
+    from xlbuild.core.layout import SHEETS
 
     entries = _entries(workbook_bytes())
     old = f'name="{SHEETS["mass_spring"].name}"'

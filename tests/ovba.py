@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import struct
 
-from xlbuild.vba import _CHUNK, _copy_token_help
+from xlbuild.build.vba import _CHUNK, _copy_token_help
 
 
 def decompress(container: bytes) -> bytes:

@@ -12,11 +12,11 @@ from pathlib import Path
 import openpyxl
 from openpyxl.worksheet.formula import ArrayFormula
 
-from xlbuild import workbook
-from xlbuild.address import offset
-from xlbuild.layout import MASS_SPRING as MS
-from xlbuild.layout import SHEETS
-from xlbuild.params import Params
+from xlbuild.build import workbook
+from xlbuild.core.address import offset
+from xlbuild.core.layout import MASS_SPRING as MS
+from xlbuild.core.layout import SHEETS
+from xlbuild.core.params import Params
 
 TS, NU = SHEETS["time_state"], SHEETS["numerics"]
 TAB, NTAB = MS.tables["table"], NU.tables["table"]

@@ -21,7 +21,7 @@ import pytest
 from colorspacious import cspace_convert, deltaE
 from workbooks import in_every_language
 
-from xlbuild import texts
+from xlbuild.core import texts
 
 LANG_DIR = Path(__file__).resolve().parents[1] / "templates" / "lang"
 NS = {"c": "http://schemas.openxmlformats.org/drawingml/2006/chart",

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from xlbuild import address
+from xlbuild.core import address
 
 
 @pytest.mark.parametrize("text,rc", [("A1", (0, 0)), ("C4", (3, 2)), ("$C$4", (3, 2)),

@@ -9,9 +9,9 @@ from cases import CASES, FIG2
 from charts_xml import charts
 from workbooks import TABLE, TABLE_ROWS, build, cached
 
-from xlbuild import model
 from xlbuild.cli import main
-from xlbuild.layout import MASS_SPRING as L
+from xlbuild.core import model
+from xlbuild.core.layout import MASS_SPRING as L
 
 SHEET = f"'{L.name}'!"
 VERTICES = L.tables["vertices"]

@@ -25,12 +25,14 @@ import pytest
 import spreadsheets as ss
 from students import FIG3, MISTAKES, model_student, write
 
-from xlbuild import classset, exercise, grading, office, workbook
-from xlbuild.address import rc
+from xlbuild.build import exercise, workbook
+from xlbuild.classroom import classset
 from xlbuild.cli import main
-from xlbuild.layout import MASS_SPRING as MS
-from xlbuild.layout import SHEETS
-from xlbuild.params import Params
+from xlbuild.core.address import rc
+from xlbuild.core.layout import MASS_SPRING as MS
+from xlbuild.core.layout import SHEETS
+from xlbuild.core.params import Params
+from xlbuild.grading import office
 
 
 def _lo_copy(src: Path, out: Path, fmt: str, work: Path) -> Path:

@@ -29,10 +29,10 @@ import pytest
 import spreadsheets as ss
 from workbooks import cached
 
-from xlbuild import classset
+from xlbuild.classroom import classset
 from xlbuild.cli import main
-from xlbuild.layout import MASS_SPRING as L
-from xlbuild.layout import SHEETS
+from xlbuild.core.layout import MASS_SPRING as L
+from xlbuild.core.layout import SHEETS
 
 CANVAS = '''Student,ID,SIS User ID,SIS Login ID,Section,Spring workbook (4821)
     Points Possible,,,,,10.00
@@ -149,8 +149,9 @@ def test_adding_a_student_changes_no_other_file_and_a_rebuild_is_byte_identical(
 
 
 def test_one_worker_and_every_core_write_the_same_bytes(tmp_path):
-    from xlbuild import exercise, variants
-    from xlbuild import roster as roster_module
+    from xlbuild.build import exercise
+    from xlbuild.classroom import roster as roster_module
+    from xlbuild.classroom import variants
 
     tasks = tuple(t.name for t in exercise.choose("OMEGA_ALPHA")[0])  # with U and V, which need it
     order = classset.Order(roster_module.parse(MOODLE), 2, variants.load_config(), tasks)

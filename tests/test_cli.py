@@ -10,8 +10,9 @@ import pytest
 from workbooks import cached
 
 from xlbuild.cli import _axis, main
-from xlbuild.layout import MASS_SPRING as L
-from xlbuild.params import ParameterError, Params, check
+from xlbuild.core.errors import ParameterError
+from xlbuild.core.layout import MASS_SPRING as L
+from xlbuild.core.params import Params, check
 
 
 def run(tmp_path, *args):
@@ -150,7 +151,7 @@ def test_symlink_stays_a_link_and_its_target_gets_the_workbook(tmp_path, existin
 def test_write_error_is_one_line_and_leaves_no_temp(tmp_path, monkeypatch, capsys):
     """An OSError while writing (here the rename, as on a full disk) is one line and exit 2;
     the old file survives and the temporary file is removed."""
-    from xlbuild import output
+    from xlbuild.build import output
 
     target = tmp_path / "lesson.xlsx"
     target.write_bytes(b"old")
@@ -250,7 +251,7 @@ def test_newline_in_a_value_stays_on_one_line(tmp_path, case):
 
 def test_failed_write_leaves_existing_file_and_no_temp(tmp_path, monkeypatch):
     """Atomic write: if writing fails midway, the old file survives and no temporary remains."""
-    from xlbuild import workbook
+    from xlbuild.build import workbook
 
     target = tmp_path / "lesson.xlsx"
     target.write_bytes(b"old")

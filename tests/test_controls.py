@@ -23,7 +23,7 @@ import pytest
 import xlsxwriter
 from opc_check import check_package
 
-from xlbuild.controls import Button, ScrollBar, add_controls
+from xlbuild.build.controls import Button, ScrollBar, add_controls
 
 HERE = Path(__file__).resolve().parent
 SYSTEM_PYTHON = "/usr/bin/python3"

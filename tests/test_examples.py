@@ -7,7 +7,7 @@ from pathlib import Path
 
 from workbooks import cached
 
-from xlbuild.layout import MASS_SPRING as L
+from xlbuild.core.layout import MASS_SPRING as L
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 

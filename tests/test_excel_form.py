@@ -25,8 +25,8 @@ from xml.etree import ElementTree as ET
 
 import pytest
 
-from xlbuild.params import Params
-from xlbuild.workbook import save
+from xlbuild.build.workbook import save
+from xlbuild.core.params import Params
 
 MAIN = "http://schemas.openxmlformats.org/spreadsheetml/2006/main"
 R = "http://schemas.openxmlformats.org/officeDocument/2006/relationships"

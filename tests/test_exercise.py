@@ -24,11 +24,12 @@ from test_cli import refused, run
 from test_openxml_audit import FORMATS, _validate
 from test_sweep import differences_from_cache, error_cells
 
-from xlbuild import exercise, model, workbook
-from xlbuild.address import absolute
-from xlbuild.layout import MASS_SPRING as MS
-from xlbuild.layout import SHEETS
-from xlbuild.params import Params
+from xlbuild.build import exercise, workbook
+from xlbuild.core import model
+from xlbuild.core.address import absolute
+from xlbuild.core.layout import MASS_SPRING as MS
+from xlbuild.core.layout import SHEETS
+from xlbuild.core.params import Params
 
 TASK_TEXTS = tomllib.loads((Path(__file__).resolve().parents[1] / "templates" / "lang" / "en.toml")
                            .read_text(encoding="utf-8"))["tasks"]

@@ -15,8 +15,8 @@ import pytest
 from cases import CASES
 from workbooks import TABLE_ROWS, build, cached, column_scales, formulas_of, recalculate
 
-from xlbuild import model
-from xlbuild.layout import MASS_SPRING as L
+from xlbuild.core import model
+from xlbuild.core.layout import MASS_SPRING as L
 
 ANIMATION_COLUMNS = {L.tables["table"].columns[n] for n in ("anim_u", "anim_state_u", "anim_state_v")}
 
@@ -65,8 +65,8 @@ def _corners():
     """Positions of every scroll bar at the corners students can reach: all at their minimum,
     all at their maximum, and the mixed extremes of m, c and k (light and stiff, heavy and soft,
     light with the strongest damping), with the time bar at t = 0 and at the end."""
-    from xlbuild import workbook
-    from xlbuild.layout import SHEETS
+    from xlbuild.build import workbook
+    from xlbuild.core.layout import SHEETS
 
     # each bar by the name of the cell it drives (the layout's): m, c, k, u0, v0, time, theta_v, …
     names = {(s.name, anchor): name for s in SHEETS.values() for name, anchor in s.scroll_bars.items()}

@@ -17,9 +17,9 @@ from pathlib import Path
 
 import pytest
 
-from xlbuild import gradebook as gb
-from xlbuild import roster
-from xlbuild.grading import Graded, Student, TaskResult, Unchecked
+from xlbuild.classroom import roster
+from xlbuild.grading import gradebook as gb
+from xlbuild.grading.judge import Graded, Student, TaskResult, Unchecked
 
 TASKS = ("OMEGA_ALPHA", "TIME", "U", "V")
 HYPERLINK = '=HYPERLINK("http://x")'

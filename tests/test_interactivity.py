@@ -39,10 +39,11 @@ from spreadsheets import (
 )
 from workbooks import table_span
 
-from xlbuild import model, workbook
-from xlbuild.address import col_index, rc
-from xlbuild.layout import SHEETS
-from xlbuild.params import Params
+from xlbuild.build import workbook
+from xlbuild.core import model
+from xlbuild.core.address import col_index, rc
+from xlbuild.core.layout import SHEETS
+from xlbuild.core.params import Params
 
 HERE = Path(__file__).resolve().parent
 TEMPLATES = HERE.parent / "templates"

@@ -24,9 +24,12 @@ from test_texts import REFERENCES, _strings, shown_texts
 from text_fit import cut_texts
 from workbooks import in_every_language
 
-from xlbuild import classset, exercise, gradebook, grading, texts, workbook
-from xlbuild.layout import MASS_SPRING as MS
-from xlbuild.params import Params
+from xlbuild.build import exercise, workbook
+from xlbuild.classroom import classset
+from xlbuild.core import texts
+from xlbuild.core.layout import MASS_SPRING as MS
+from xlbuild.core.params import Params
+from xlbuild.grading import gradebook
 
 TEMPLATES = Path(__file__).resolve().parents[1] / "templates"
 LANG_DIR = TEMPLATES / "lang"

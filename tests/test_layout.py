@@ -28,9 +28,10 @@ from oletools.olevba import VBA_Parser
 from spreadsheets import cell, require_programs, stored_values, uno_python
 from test_sweep import differences_from_cache, error_cells
 
-from xlbuild import layout, workbook
-from xlbuild.address import col_name, offset
-from xlbuild.params import Params
+from xlbuild.build import workbook
+from xlbuild.core import layout
+from xlbuild.core.address import col_name, offset
+from xlbuild.core.params import Params
 
 ROOT = Path(__file__).resolve().parents[1]
 MS, TS = layout.MASS_SPRING, layout.SHEETS["time_state"]

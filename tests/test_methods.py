@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from exact import motion as exact_motion
 
-from xlbuild import model
+from xlbuild.core import model
 
 FIG2 = dict(m=5.1, c=2.3, k=250.0, u0=1.9, v0=1.6)  # the paper's figure 2, Δt = 0.04 s
 ROWS = 501

@@ -8,7 +8,7 @@ from cases import CASES, REGIMES
 from scipy.integrate import solve_ivp
 from workbooks import TABLE_ROWS
 
-from xlbuild import model
+from xlbuild.core import model
 
 
 def _ode_reference(p, t):

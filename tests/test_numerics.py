@@ -28,9 +28,9 @@ from batch import gnumeric_batch, libreoffice_batch
 from spreadsheets import CellError, cell, require_programs, stored_values
 from workbooks import formulas_rows, recalculate
 
-from xlbuild.layout import SHEETS
-from xlbuild.params import Params
-from xlbuild.workbook import save
+from xlbuild.build.workbook import save
+from xlbuild.core.layout import SHEETS
+from xlbuild.core.params import Params
 
 MS, N = SHEETS["mass_spring"], SHEETS["numerics"]
 TAB = N.tables["table"]

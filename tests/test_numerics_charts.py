@@ -11,8 +11,8 @@ from cases import FIG2
 from charts_xml import NS, charts
 from workbooks import build, cached
 
-from xlbuild.layout import MASS_SPRING as MS
-from xlbuild.layout import SHEETS
+from xlbuild.core.layout import MASS_SPRING as MS
+from xlbuild.core.layout import SHEETS
 
 L = SHEETS["numerics"]
 TAB, MS_TAB = L.tables["table"], MS.tables["table"]

@@ -31,10 +31,10 @@ from cases import CASES
 from openxml_audit import FileFormat, OpenXmlValidator
 from test_excel_form import SHEETS, Book, X, q, read_sheet
 
-from xlbuild import classset
-from xlbuild.exercise import TASKS
-from xlbuild.params import Params
-from xlbuild.workbook import save
+from xlbuild.build.workbook import save
+from xlbuild.classroom import classset
+from xlbuild.core.params import Params
+from xlbuild.core.tasks import TASKS
 
 FORMATS = (FileFormat.MICROSOFT_365, FileFormat.OFFICE_2010)
 # id -> (Params keywords, suffix): the .xlsx and the .xlsm of figure 2, every damping regime,

@@ -13,8 +13,8 @@ import pytest
 import xlsxwriter
 import xlsxwriter.worksheet
 
-from xlbuild import controls, workbook
-from xlbuild.controls import ScrollBar, add_controls
+from xlbuild.build import controls, workbook
+from xlbuild.build.controls import ScrollBar, add_controls
 
 BAR = ScrollBar("Sheet1", "D4:G4", "T4", max=200, value=51, name="Mass")
 

@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 from workbooks import build, cached, recalculate
 
-from xlbuild import model
-from xlbuild.layout import MASS_SPRING as L
+from xlbuild.core import model
+from xlbuild.core.layout import MASS_SPRING as L
 
 FIGURES = tomllib.loads((Path(__file__).parent / "data" / "figures.toml").read_text())
 

@@ -22,11 +22,11 @@ from spreadsheets import (
 )
 from workbooks import TABLE_ROWS, build, cached, column_scales, formulas_of
 
-from xlbuild import model
-from xlbuild.charts import BLUE, ORANGE
-from xlbuild.layout import MASS_SPRING as L
-from xlbuild.layout import SHEETS
-from xlbuild.sheets import col_name
+from xlbuild.build.charts import BLUE, ORANGE
+from xlbuild.build.sheets import col_name
+from xlbuild.core import model
+from xlbuild.core.layout import MASS_SPRING as L
+from xlbuild.core.layout import SHEETS
 
 REGIME_CASES = ["figure2", "undamped c=0", "critical exact m=1 c=2 k=1", "over c=3*sqrt(mk)",
                 "strongly over m=0.1 c=10 k=1", "just over critical"]

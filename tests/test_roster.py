@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from xlbuild.roster import RosterError, parse, read
+from xlbuild.classroom.roster import parse, read
+from xlbuild.core.errors import RosterError
 
 CANVAS = '''Student,ID,SIS User ID,SIS Login ID,Section,Spring workbook (4821),Current Score
     Points Possible,,,,,10.00,

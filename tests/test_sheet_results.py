@@ -6,11 +6,12 @@ import dataclasses
 
 import pytest
 
-from xlbuild import charts, texts, workbook
-from xlbuild.sheets import Sheet
-from xlbuild.sheets.mass_spring import MassSpringSheet
-from xlbuild.sheets.numerics import NumericsSheet
-from xlbuild.sheets.time_state import TimeStateSheet
+from xlbuild.build import charts, workbook
+from xlbuild.build.sheets import Sheet
+from xlbuild.build.sheets.mass_spring import MassSpringSheet
+from xlbuild.build.sheets.numerics import NumericsSheet
+from xlbuild.build.sheets.time_state import TimeStateSheet
+from xlbuild.core import texts
 
 
 def test_the_builders_return_their_sheets_types():

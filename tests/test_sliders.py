@@ -7,7 +7,7 @@ import random
 
 import pytest
 
-from xlbuild import sliders
+from xlbuild.build import sliders
 
 DEFAULTS = {"m": 5.1, "c": 2.3, "k": 250, "u0": 1.9, "v0": 1.6, "time": 500}
 RANGES = {"m": (0.001, 1000), "c": (0, 1000), "k": (0.001, 100000), "u0": (-100, 100),

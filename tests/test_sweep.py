@@ -35,10 +35,10 @@ from spreadsheets import CellError, cell, require_programs, stored_values
 from sweep_cases import REPRODUCERS, SWEEP
 from workbooks import formulas_rows, recalculate
 
-from xlbuild.layout import MASS_SPRING as MS
-from xlbuild.layout import SHEETS
-from xlbuild.params import Params
-from xlbuild.workbook import save
+from xlbuild.build.workbook import save
+from xlbuild.core.layout import MASS_SPRING as MS
+from xlbuild.core.layout import SHEETS
+from xlbuild.core.params import Params
 
 TOLERANCE = 1e-9
 BAND = Fraction("1e-12")  # the sheet's critical band, restated (README: formulas in every regime)
@@ -364,7 +364,8 @@ def test_formulas_engine_on_the_hardest_cases(sweep, formulas_results):
 def test_the_time_step_warning_follows_the_scroll_bars(tmp_path):
     """The warning beside Δt is live: moving the m, k and c bars in LibreOffice to a motion too
     fast for Δt = 0.04 s, or too slow for the table's 20 s, shows it; back, it goes."""
-    from xlbuild import model, sliders
+    from xlbuild.build import sliders
+    from xlbuild.core import model
 
     path = save(Params(), tmp_path / "default.xlsx")
     bars = {s.key: s for s in sliders.plan("mass_spring", dict(vars(Params()), time=TAB.rows - 1))}

@@ -13,8 +13,9 @@ from pathlib import Path
 
 import pytest
 
-from xlbuild import classset, exercise, workbook
-from xlbuild.params import Params
+from xlbuild.build import exercise, workbook
+from xlbuild.classroom import classset
+from xlbuild.core.params import Params
 
 TEMPLATES = Path(__file__).resolve().parents[1] / "templates"
 

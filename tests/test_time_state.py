@@ -21,12 +21,13 @@ import pytest
 import spreadsheets as ss
 from workbooks import TABLE_ROWS, build, formulas_of, recalculate, table_span
 
-from xlbuild import model
-from xlbuild.address import absolute, offset
-from xlbuild.charts import BLUE, ORANGE
-from xlbuild.layout import SHEETS
-from xlbuild.params import ParameterError, Params
-from xlbuild.sheets import time_state
+from xlbuild.build.charts import BLUE, ORANGE
+from xlbuild.build.sheets import time_state
+from xlbuild.core import model
+from xlbuild.core.address import absolute, offset
+from xlbuild.core.errors import ParameterError
+from xlbuild.core.layout import SHEETS
+from xlbuild.core.params import Params
 
 L = SHEETS["time_state"]
 MS = SHEETS["mass_spring"]

@@ -22,9 +22,9 @@ import hostile
 import olefile
 import pytest
 
-from xlbuild import untrusted
-from xlbuild.layout import SHEETS
-from xlbuild.untrusted import Package, Refused, find, inspect
+from xlbuild.core.layout import SHEETS
+from xlbuild.grading import untrusted
+from xlbuild.grading.untrusted import Package, Refused, find, inspect
 
 MS, TS, NU = (SHEETS[k].name for k in ("mass_spring", "time_state", "numerics"))
 BOOK = (MS, TS, NU)  # the sheets of an xlbuild workbook, in order

@@ -7,9 +7,10 @@ from pathlib import Path
 
 import pytest
 
-from xlbuild import model
-from xlbuild.params import Params
-from xlbuild.variants import VariantError, draw, load_config, problems, with_overrides
+from xlbuild.classroom.variants import draw, load_config, problems, with_overrides
+from xlbuild.core import model
+from xlbuild.core.errors import VariantError
+from xlbuild.core.params import Params
 
 CONFIG = load_config()
 IDS = [f"s{i:03d}" for i in range(300)]

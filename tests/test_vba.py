@@ -31,10 +31,10 @@ from ovba import decompress
 from spreadsheets import run_in_group
 from workbooks import table_span
 
-from xlbuild import vba
-from xlbuild.layout import SHEETS
-from xlbuild.vba import build_vba_project, compress
-from xlbuild.workbook import animation_macro, build
+from xlbuild.build import vba
+from xlbuild.build.vba import build_vba_project, compress
+from xlbuild.build.workbook import animation_macro, build
+from xlbuild.core.layout import SHEETS
 
 UNO_HELPER = Path(__file__).resolve().parent / "uno_run_macro.py"
 SYSTEM_PYTHON = "/usr/bin/python3"

@@ -5,9 +5,9 @@ from pathlib import Path
 
 import openpyxl
 
-from xlbuild.layout import MASS_SPRING as L
-from xlbuild.params import Params
-from xlbuild.workbook import save
+from xlbuild.build.workbook import save
+from xlbuild.core.layout import MASS_SPRING as L
+from xlbuild.core.params import Params
 
 TABLE = L.tables["table"]  # MassSpring's t, u(t), v(t) table, as the layout places it
 TABLE_ROWS = TABLE.rows
@@ -25,7 +25,8 @@ def build(tmp_path: Path, name: str = "wb.xlsx", **params) -> Path:
 
 def in_every_language(folder: Path) -> dict[tuple[str, str], Path]:
     """(lang, 'finished' or 'exercise') -> that language's .xlsm of figure 2, in `folder`."""
-    from xlbuild import exercise, texts, workbook
+    from xlbuild.build import exercise, workbook
+    from xlbuild.core import texts
 
     out = {}
     for lang in texts.LANGS:

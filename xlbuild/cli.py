@@ -1,43 +1,102 @@
-"""The command line: options, messages and exit codes (0 success, 2 bad input)."""
+"""The face: the subcommands, their options, the messages and the exit codes.
+
+    xlbuild [--m M …] [--exercise]   one workbook: finished, or with tasks left to the students
+    xlbuild class ROSTER -o DIR      one workbook per student of a roster
+    xlbuild check PATH…              grade what comes back, write the gradebook file
+
+Each command turns its options into a request (build.request, classroom.classset.Order, …),
+which refuses bad input with one line (a UsageError); EXIT_CODES is the one place that maps
+errors to exit statuses. A command's options are added only when it runs, so a plain build
+imports nothing of the classroom or the grading.
+"""
 from __future__ import annotations
 
 import argparse
 import os
 import re
 import sys
+import time
 from pathlib import Path
 
-from . import __version__, output, texts
-from .params import SPECS, ParameterError, Params, check, cut, number, shown
+from . import __version__
+from .core import texts
+from .core.errors import OfficeError, OutputError, ParameterError, UsageError, XlbuildError
+from .core.params import SPECS, number
+from .core.strangers import cut, printable, shown
 
+EXIT_UNCHECKED = 1  # xlbuild check: some file could not be checked
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as a shell reports Ctrl-C
-
-# chart axis overrides: option --NAME-axis, what it bounds, unit
-AXES = (("t", "time", "s"), ("u", "displacement", "m"), ("v", "velocity", "m/s"))
+EXIT_CODES = ((OfficeError, EXIT_UNCHECKED), (UsageError, EXIT_USAGE))  # the first that matches
+SEED_MAX = 2**63 - 1
 AXIS_HELP = {"t": "0 to", "u": "−MAX to", "v": "−MAX to"}
-AXIS_LIMIT = 1e6
-
-
-def _axis(name: str, value: str | None) -> float | None:
-    """A chart bound from the CLI: a positive finite number up to AXIS_LIMIT, or None (auto)."""
-    if value is None:
-        return None
-    unit = dict((n, u) for n, _, u in AXES)[name]
-    want = f"--{name}-axis must be a number greater than 0 and at most {AXIS_LIMIT:.0f} {unit}"
-    x = number(value)
-    if x is None or not 0 < x <= AXIS_LIMIT:  # also refuses NaN
-        raise ParameterError(f"{want}; got {shown(value)}")
-    return x
 
 
 class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors, '--u0 -1e-3' read as a value, and no abbreviations."""
+
+    def __init__(self, *args, **kwargs):
+        self.options: set[str] = set()  # every option string ('-o', '--output', '--help', …)
+        self.valued: set[str] = set()  # those that take a value
+        self.commands: set[str] = set()  # the subcommands' names
+        super().__init__(*args, allow_abbrev=False, **kwargs)  # '--tim 1' is a typo, not --time-scale
+
+    def add_argument(self, *args, **kwargs):
+        action = super().add_argument(*args, **kwargs)
+        self.options.update(action.option_strings)
+        if action.nargs is None:
+            self.valued.update(action.option_strings)
+        return action
+
+    def parse_known_args(self, args=None, namespace=None):
+        return super().parse_known_args(self._joined(sys.argv[1:] if args is None else list(args)),
+                                        namespace)
+
+    def _joined(self, argv: list[str]) -> list[str]:
+        """'--u0 -1e-3' -> '--u0=-1e-3': argparse would take '-1e-3' or '-inf' for an option. A
+        real option stays apart ('--m -o x.xlsx'), so argparse says that --m lacks its value.
+        A subcommand's own arguments are its parser's to join."""
+        out, i = [], 0
+        while i < len(argv):
+            if argv[i] in self.commands:
+                return out + argv[i:]
+            after = argv[i + 1] if i + 1 < len(argv) else ""
+            if argv[i] in self.valued and after.startswith("-") and after.split("=")[0] not in self.options:
+                out.append(f"{argv[i]}={after}")
+                i += 2
+            else:
+                out.append(argv[i])
+                i += 1
+        return out
+
     def error(self, message: str) -> None:
         """One line, not argparse's usage and message: control characters escaped, and every
         word it echoes (an unrecognized argument, say) cut to 40 characters."""
         message = "".join(c if c.isprintable() else repr(c)[1:-1] for c in message)
         message = " ".join(cut(word) for word in message.split(" "))
         self.exit(EXIT_USAGE, f"xlbuild: error: {message}\n")
+
+
+class _Command(_Parser):
+    """A subcommand's parser whose options are added when it is used (parsed, or asked for its
+    help), by `options(parser)`: so `xlbuild --m 5` imports nothing a subcommand needs."""
+
+    def __init__(self, *args, options, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._options = options
+
+    def _ready(self) -> None:
+        options, self._options = self._options, None
+        if options:
+            options(self)
+
+    def parse_known_args(self, args=None, namespace=None):
+        self._ready()
+        return super().parse_known_args(args, namespace)
+
+    def format_help(self) -> str:
+        self._ready()
+        return super().format_help()
 
 
 class _Once(argparse.Action):
@@ -50,48 +109,10 @@ class _Once(argparse.Action):
         setattr(namespace, self.dest, self.const if self.nargs == 0 else values)
 
 
-def parser() -> argparse.ArgumentParser:
-    p = _Parser(
-        prog="xlbuild",
-        allow_abbrev=False,  # '--tim 1' is a typo, not --time-scale
-        description="Write the mass-spring teaching workbook of the paper "
-        "'Using a Spreadsheet to Study the Oscillatory Movement of a Mass-Spring System'.",
-        epilog="Defaults are the paper's figure 2. Example: xlbuild --m 1.9 --c 0.4 --k 51 --u0 5. "
-        "For one workbook per student of a roster: xlbuild class --help; to grade the "
-        "workbooks students hand back: xlbuild check --help",
-    )
-    for name, spec in SPECS.items():
-        p.add_argument(
-            f"--{name.replace('_', '-')}",
-            action=_Once,
-            metavar=name.upper(),
-            default=None,
-            help=f"{spec.label} in {spec.unit}, {spec.describe_range()} (default {spec.default:g})",
-        )
-    for name, what, unit in AXES:
-        p.add_argument(f"--{name}-axis", action=_Once, metavar="MAX", default=None,
-                       help=f"fix the charts' {what} axis at {AXIS_HELP[name]} MAX {unit} "
-                       "(default: from the parameters, see README)")
-    p.add_argument("-o", "--output", action=_Once, metavar="PATH", default=None,
-                   help="where to write the workbook: .xlsx (no macros), or .xlsm for the "
-                   "Animation button and its macro (default mass_spring.xlsx)")
-    _flag(p, "--macros", "write the .xlsm variant with the Animation button "
-         "(default output mass_spring.xlsm)")
-    _flag(p, "--exercise", "write the exercise: the chosen tasks' cells empty for the students to fill "
-         "in, and a Tasks sheet of self-checks (default output mass_spring_exercise.xlsx)")
-    p.add_argument("--tasks", action=_Once, metavar="LIST", default=None,
-                   help="with --exercise, the tasks left to the students, separated by commas "
-                   "(default: all): " + ", ".join(_task_names()))
-    _lang(p)
-    p.add_argument("--version", action="version", version=f"xlbuild {__version__}")
-    return p
-
-
-def _lang(p: argparse.ArgumentParser, per_student: str = "") -> None:
-    p.add_argument("--lang", action=_Once, metavar="CODE", default="en",
-                   help=f"the language of every text the workbook shows: {', '.join(texts.LANGS)} "
-                   f"(default en){per_student}; the formulas, symbols and sheet names are the "
-                   "same in every language")
+def _option(p: argparse.ArgumentParser, *names: str, metavar: str, help: str, default=None,
+            **kwargs) -> None:
+    """An option with a value, refused when given twice."""
+    p.add_argument(*names, action=_Once, metavar=metavar, default=default, help=help, **kwargs)
 
 
 def _flag(p: argparse.ArgumentParser, name: str, help: str) -> None:
@@ -99,95 +120,142 @@ def _flag(p: argparse.ArgumentParser, name: str, help: str) -> None:
     p.add_argument(name, action=_Once, nargs=0, const=True, default=False, help=help)
 
 
-def _task_names() -> list[str]:
-    from .exercise import BY_NAME
-
-    return list(BY_NAME)
-
-
-def _join_values(p: argparse.ArgumentParser, argv: list[str]) -> list[str]:
-    """'--u0 -1e-3' -> '--u0=-1e-3': argparse would take '-1e-3' or '-inf' for an option. A
-    real option stays apart ('--m -o x.xlsx'), so argparse says that --m lacks its value."""
-    options = p._option_string_actions  # every option string: '-o', '--output', '--help', ...
-    valued = {s for s, action in options.items() if action.nargs is None}
-    out, i = [], 0
-    while i < len(argv):
-        after = argv[i + 1] if i + 1 < len(argv) else ""
-        if argv[i] in valued and after.startswith("-") and after.split("=")[0] not in options:
-            out.append(f"{argv[i]}={argv[i + 1]}")
-            i += 2
-        else:
-            out.append(argv[i])
-            i += 1
-    return out
+def _lang(p: argparse.ArgumentParser, per_student: str = "") -> None:
+    _option(p, "--lang", metavar="CODE", default="en",
+            help=f"the language of every text the workbook shows: {', '.join(texts.LANGS)} "
+            f"(default en){per_student}; the formulas, symbols and sheet names are the same in "
+            "every language")
 
 
-def _fail(message: str) -> int:
-    print(f"xlbuild: error: {message}", file=sys.stderr)
-    return EXIT_USAGE
+def _tasks(p: argparse.ArgumentParser, what: str) -> None:
+    from .core.tasks import BY_NAME
+
+    _option(p, "--tasks", metavar="LIST", help=f"with --exercise, the tasks left to the students, "
+            f"separated by commas (default: all): {', '.join(BY_NAME)}{what}")
+
+
+def parser() -> argparse.ArgumentParser:
+    """The whole command line: the workbook's options, and the subcommands."""
+    from .build.request import AXES
+
+    p = _Parser(
+        prog="xlbuild",
+        description="Write the mass-spring teaching workbook of the paper "
+        "'Using a Spreadsheet to Study the Oscillatory Movement of a Mass-Spring System'.",
+        epilog="Defaults are the paper's figure 2. Example: xlbuild --m 1.9 --c 0.4 --k 51 --u0 5. "
+        "For one workbook per student of a roster: xlbuild class --help; to grade the "
+        "workbooks students hand back: xlbuild check --help",
+    )
+    for name, spec in SPECS.items():
+        _option(p, f"--{name.replace('_', '-')}", metavar=name.upper(),
+                help=f"{spec.label} in {spec.unit}, {spec.describe_range()} (default {spec.default:g})")
+    for name, what, unit in AXES:
+        _option(p, f"--{name}-axis", metavar="MAX", help=f"fix the charts' {what} axis at "
+                f"{AXIS_HELP[name]} MAX {unit} (default: from the parameters, see README)")
+    _option(p, "-o", "--output", metavar="PATH", help="where to write the workbook: .xlsx (no "
+            "macros), or .xlsm for the Animation button and its macro (default mass_spring.xlsx)")
+    _flag(p, "--macros", "write the .xlsm variant with the Animation button "
+          "(default output mass_spring.xlsm)")
+    _flag(p, "--exercise", "write the exercise: the chosen tasks' cells empty for the students to "
+          "fill in, and a Tasks sheet of self-checks (default output mass_spring_exercise.xlsx)")
+    _tasks(p, "")
+    _lang(p)
+    p.add_argument("--version", action="version", version=f"xlbuild {__version__}")
+    p.set_defaults(run=build_main)
+    commands = p.add_subparsers(title="subcommands", metavar="{class,check}", parser_class=_Command)
+    for name, summary, options, run in COMMANDS:
+        sub = commands.add_parser(name, help=summary, options=options, prog=f"xlbuild {name}",
+                                  description=summary)
+        sub.set_defaults(run=run)
+        p.commands.add(name)
+    return p
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    if argv[:1] == ["class"]:
-        return class_main(argv[1:])
-    if argv[:1] == ["check"]:
-        return check_main(argv[1:])
-    p = parser()
-    args = p.parse_args(_join_values(p, argv))
-    default = "mass_spring.xlsm" if args.macros else "mass_spring.xlsx"
-    if args.exercise:
-        default = default.replace("mass_spring", "mass_spring_exercise")
+    """Run the command line `argv` (default sys.argv[1:]); the exit status."""
+    args = parser().parse_args(sys.argv[1:] if argv is None else argv)
     try:
-        values = {n: check(n, getattr(args, n)) for n in SPECS if getattr(args, n) is not None}
-        params = Params(**values)
-        bounds = {f"{n}_max": _axis(n, getattr(args, f"{n}_axis")) for n, _, _ in AXES}
-        out = output.check(default if args.output is None else args.output, args.macros)
-        tasks, added = _tasks(args)
-        words = texts.load(texts.check_lang(args.lang))
-    except ParameterError as e:
-        return _fail(str(e))
+        _alone(args)
+        return args.run(args)
+    except XlbuildError as e:
+        print(f"xlbuild: error: {e}", file=sys.stderr)
+        return next((code for cls, code in EXIT_CODES if isinstance(e, cls)), EXIT_USAGE)
 
-    from . import charts, model, workbook  # after validation: bad input costs no NumPy import
 
-    xlsm = out.suffix.lower() == ".xlsm"
-    if args.exercise:
-        from . import exercise
+def _alone(args) -> None:
+    """Refuse a workbook's option given before a subcommand ('xlbuild --m 5 check x'): it
+    would do nothing."""
+    from .build.request import AXES
 
-        sheets = exercise.build(params, tasks, charts.Axes(**bounds), texts=words)
-        data = exercise.package(sheets, macros=xlsm)
-    else:
-        sheets = workbook.build(params, charts.Axes(**bounds), texts=words)
-        data = workbook.package(sheets, macros=xlsm)
+    if args.run is not build_main:
+        given = [n for n in (*SPECS, *(f"{a}_axis" for a, _, _ in AXES)) if getattr(args, n, None) is not None]
+        if given:
+            raise ParameterError(f"--{given[0].replace('_', '-')} is an option of the workbook, not "
+                                 "of a subcommand: give it without one")
+
+
+def _warn(kind: str, text: str) -> None:
+    print(f"xlbuild: {kind}: {text}", file=sys.stderr)
+
+
+# -- xlbuild: one workbook ------------------------------------------------------------------------
+
+def build_main(args) -> int:
+    """xlbuild [options]: check everything, build, write atomically, say what the sheet holds."""
+    from .build import output
+    from .build.request import AXES, request
+
+    order = request({n: getattr(args, n) for n in SPECS},
+                    {n: getattr(args, f"{n}_axis") for n, _, _ in AXES},
+                    exercise=args.exercise, tasks=args.tasks, lang=args.lang)
+    default = "mass_spring_exercise.xlsx" if args.exercise else "mass_spring.xlsx"
+    if args.macros:
+        default = default.replace(".xlsx", ".xlsm")
+    out = output.check(default if args.output is None else args.output, args.macros)
+    sheets = order.sheets()
+    data = order.package(sheets, xlsm=out.suffix.lower() == ".xlsm")
     try:  # only writing is guarded: an OSError while building is a bug, and keeps its traceback
         output.write_atomic(out, data)
     except OSError as e:
-        return _fail(output.cannot_write(out, e.strerror or str(e)))
-    built = sheets[0]  # what the sheet holds and shows, not what was typed
+        raise OutputError(output.cannot_write(out, e.strerror or str(e))) from None
+    _report_build(out, order, sheets)
+    return 0
+
+
+def _report_build(out: Path, order, sheets: list) -> None:
+    """What the sheet holds and shows (not what was typed), and every warning and note."""
+    from .core import model
+
+    built = sheets[0]
     p = built.params
-    print(f"{out}: {model.regime(p.m, p.c, p.k)}, ω = {model.omega(p.m, p.c, p.k):.4g} rad/s, "
-          f"α = {model.alpha(p.m, p.c):.4g} 1/s")
+    print(f"{out}: {texts.EN.regime(model.regime(p.m, p.c, p.k))}, ω = {model.omega(p.m, p.c, p.k):.4g} "
+          f"rad/s, α = {model.alpha(p.m, p.c):.4g} 1/s")
     for key in (k for sheet in sheets for k in sheet.unbarred):
-        print(f"xlbuild: warning: --{key.replace('_', '-')} {getattr(params, key):g} is finer "
-              "than its scroll bar's steps: the cell holds it as typed, with no scroll bar",
-              file=sys.stderr)
-    if added:
-        print(f"xlbuild: note: --tasks takes {', '.join(added)} along (their formulas need the "
-              "chosen tasks' cells)", file=sys.stderr)
-    warning = model.sampling_warning(p.m, p.c, p.k, p.dt, float(built.t[-1]))  # the whole table's
-    if warning:
-        print(f"xlbuild: warning: {warning} ({_sampling(p, float(built.t[-1]))})", file=sys.stderr)
+        _warn("warning", f"--{key.replace('_', '-')} {getattr(order.params, key):g} is finer than its "
+              "scroll bar's steps: the cell holds it as typed, with no scroll bar")
+    _note_added(order.added)
+    t_end = float(built.t[-1])  # the whole table's
+    problem = model.sampling_problem(p.m, p.c, p.k, p.dt, t_end)
+    if problem:
+        T = model.period(p.m, p.c, p.k)
+        what, span = ("period", T) if T is not None else ("decay time", model.decay_time(p.m, p.c, p.k))
+        _warn("warning", f"{texts.EN.warning(problem)} ({what} {span:.3g} s, Δt {p.dt:g} s, "
+              f"table 0 to {t_end:g} s)")
     unstable = _unstable(sheets)
     if unstable:
-        print(f"xlbuild: note: on the Numerics sheet {unstable} unstable at Δt = {p.dt:g} s "
-              f"(ω₀·Δt = {model.omega0(p.m, p.k) * p.dt:.3g}): u, v grow to the ±1E+100 cap",
-              file=sys.stderr)
-    return 0
+        _warn("note", f"on the Numerics sheet {unstable} unstable at Δt = {p.dt:g} s (ω₀·Δt = "
+              f"{model.omega0(p.m, p.k) * p.dt:.3g}): u, v grow to the ±1E+100 cap")
+
+
+def _note_added(added: tuple[str, ...]) -> None:
+    if added:
+        _warn("note", f"--tasks takes {', '.join(added)} along (their formulas need the chosen "
+              "tasks' cells)")
 
 
 def _unstable(sheets) -> str:
     """'Euler is', 'Euler and RK4 are', …: the methods of the Numerics sheet that reached the cap."""
-    from .sheets.numerics import NumericsSheet
+    from .build.sheets.numerics import NumericsSheet
 
     nu = next((s for s in sheets if isinstance(s, NumericsSheet)), None)
     names = [texts.EN["charts"][name] for name, march in (nu.marches.items() if nu else ()) if march.capped]
@@ -197,105 +265,54 @@ def _unstable(sheets) -> str:
     return f"{listed} {'is' if len(names) == 1 else 'are'}"
 
 
-def _tasks(args):
-    """The exercise's tasks and the ones a chosen task takes along; refuses --tasks without
-    --exercise."""
-    if not args.exercise:
-        if args.tasks is not None:
-            raise ParameterError("--tasks needs --exercise")
-        return (), ()
-    from .exercise import TaskError, choose
+# -- xlbuild class --------------------------------------------------------------------------------
 
-    try:
-        return choose(args.tasks)
-    except TaskError as e:
-        raise ParameterError(str(e)) from None
-
-
-def _sampling(p, t_end: float) -> str:
-    """The numbers behind a Δt warning: the period (or decay time) against Δt and the table."""
-    from . import model
-
-    T = model.period(p.m, p.c, p.k)
-    what, span = ("period", T) if T is not None else ("decay time", model.decay_time(p.m, p.c, p.k))
-    return f"{what} {span:.3g} s, Δt {p.dt:g} s, table 0 to {t_end:g} s"
-
-
-# -- xlbuild class ------------------------------------------------------------------------------
-
-SEED_MAX = 2**63 - 1
-
-
-def _subcommand(name: str, description: str, epilog: str) -> argparse.ArgumentParser:
-    """The parser of `xlbuild NAME`: the same one-line errors and no abbreviated options."""
-    return _Parser(prog=f"xlbuild {name}", allow_abbrev=False, description=description, epilog=epilog)
-
-
-def class_parser() -> argparse.ArgumentParser:
-    p = _subcommand(
-        "class",
-        "Write one workbook per student of a roster, each with the student's own parameters, "
-        "plus manifest.csv (who got which file and parameters) and key.csv (the answers to "
-        "check by hand).",
-        "The roster is a CSV: id,name,email; or Moodle's or Canvas's grade export. The same "
-        "roster, seed and config always give the same files.",
-    )
+def class_options(p: argparse.ArgumentParser) -> None:
+    p.epilog = ("The roster is a CSV: id,name,email; or Moodle's or Canvas's grade export. The same "
+                "roster, seed and config always give the same files.")
     p.add_argument("roster", metavar="ROSTER", help="the roster CSV (UTF-8, comma or semicolon)")
-    p.add_argument("-o", "--output", action=_Once, metavar="DIR", default=None, required=True,
-                   help="the folder of the class set: created if missing; an earlier class set "
-                   "there is replaced, a folder holding anything else is refused")
+    _option(p, "-o", "--output", metavar="DIR", required=True,
+            help="the folder of the class set: created if missing; an earlier class set there is "
+            "replaced, a folder holding anything else is refused")
     _flag(p, "--exercise", "hand out the exercise (the students fill in the formulas) instead of "
-         "the finished workbook")
-    p.add_argument("--tasks", action=_Once, metavar="LIST", default=None,
-                   help="with --exercise, the tasks left to the students (default: all): "
-                   + ", ".join(_task_names()))
+          "the finished workbook")
+    _tasks(p, "")
     _flag(p, "--macros", "write .xlsm files with the Animation button")
-    p.add_argument("--seed", action=_Once, metavar="N", default="0",
-                   help="the number the parameters are drawn from (default 0): another seed, "
-                   "other parameters for every student")
-    p.add_argument("--config", action=_Once, metavar="FILE", default=None,
-                   help="a TOML file of ranges and regime like templates/class.toml (default: "
-                   "the paper's under-damped case)")
+    _option(p, "--seed", metavar="N", default="0", help="the number the parameters are drawn from "
+            "(default 0): another seed, other parameters for every student")
+    _option(p, "--config", metavar="FILE", help="a TOML file of ranges and regime like "
+            "templates/class.toml (default: the paper's under-damped case)")
     _lang(p, ", a roster's lang column overriding it for its student")
-    return p
 
 
-def class_main(argv: list[str]) -> int:
+def class_main(args) -> int:
     """xlbuild class: check everything, then build the set (nothing is written on bad input)."""
-    import time
+    from .build.output import cannot_write
+    from .classroom import classset, manifest, roster, variants
+    from .core.tasks import choose
 
-    from . import classset, roster, variants
-
-    p = class_parser()
-    args = p.parse_args(_join_values(p, argv))
     start = time.perf_counter()
-    try:
-        seed = _seed(args.seed)
-        tasks, added = _tasks(args)
-        lang = texts.check_lang(args.lang)
-        order = classset.Order(roster.read(args.roster), seed, variants.load_config(args.config),
-                               tuple(t.name for t in tasks) if args.exercise else None, args.macros,
-                               lang)
-    except (ParameterError, roster.RosterError, variants.VariantError) as e:
-        return _fail(str(e))
-    folder, bars = args.output, _Bars()
+    seed = _seed(args.seed)
+    if args.tasks is not None and not args.exercise:
+        raise ParameterError("--tasks needs --exercise")
+    tasks, added = choose(args.tasks) if args.exercise else ((), ())
+    lang = texts.check_lang(args.lang)
+    order = classset.Order(roster.read(args.roster), seed, variants.load_config(args.config),
+                           tuple(t.name for t in tasks) if args.exercise else None, args.macros, lang)
+    bars = _Bars()
     try:  # write() checks the folder and every variant before it writes anything
-        written = classset.write(order, folder, bars.start)
-    except (ParameterError, variants.VariantError) as e:
-        return _fail(str(e))
+        written = classset.write(order, args.output, bars.start)
     except OSError as e:
-        return _fail(output.cannot_write(folder, e.strerror or str(e)))
+        raise OutputError(cannot_write(args.output, e.strerror or str(e))) from None
     except KeyboardInterrupt:
-        print(f"xlbuild: interrupted: {shown(folder)} is as it was", file=sys.stderr)
+        _warn("interrupted", f"{shown(args.output)} is as it was")
         return EXIT_INTERRUPTED
     finally:
         bars.close()
-    if added:  # after the checks: a refusal stays one line
-        print(f"xlbuild: note: --tasks takes {', '.join(added)} along (their formulas need the "
-              "chosen tasks' cells)", file=sys.stderr)
+    _note_added(added)  # after the checks: a refusal stays one line
     kind = "exercise" if args.exercise else "finished"
-    print(f"{written.folder}: {len(written.variants)} {kind} workbooks, {classset.MANIFEST} and "
-          f"{classset.KEY} ({order.roster.kind} roster, seed {seed}) in {time.perf_counter() - start:.1f} s")
+    print(f"{written.folder}: {len(written.variants)} {kind} workbooks, {manifest.MANIFEST} and "
+          f"{manifest.KEY} ({order.roster.kind} roster, seed {seed}) in {time.perf_counter() - start:.1f} s")
     return 0
 
 
@@ -326,99 +343,82 @@ class _Bars:
             bar.close()
 
 
-# -- xlbuild check ------------------------------------------------------------------------------
+# -- xlbuild check --------------------------------------------------------------------------------
 
-EXIT_UNCHECKED = 1  # some file could not be checked
-FORMATS = ("plain", "moodle", "canvas")
+def check_options(p: argparse.ArgumentParser) -> None:
+    from .grading.gradebook import FORMATS
 
-
-def check_parser() -> argparse.ArgumentParser:
-    p = _subcommand(
-        "check",
-        "Grade the exercise workbooks students hand back (.xlsx, .xlsm, .ods): each task by "
-        "xlbuild's own computation, recalculated in LibreOffice with macros and links disabled, "
-        "never by the file's own checks or stored values.",
-        "Exit status: 0 when every file was checked (whatever the scores), 1 when some file "
-        "could not be checked, 2 for a usage error.",
-    )
+    p.epilog = ("Exit status: 0 when every file was checked (whatever the scores), 1 when some file "
+                "could not be checked, 2 for a usage error.")
     p.add_argument("paths", metavar="PATH", nargs="+", help="a returned file, or a folder of them")
-    p.add_argument("--manifest", action=_Once, metavar="FILE", default=None,
-                   help="the class set's manifest.csv: names, emails, roster columns and each "
-                   "student's tasks")
-    p.add_argument("--grades", action=_Once, metavar="FILE", default=None,
-                   help="write the gradebook file to import")
-    p.add_argument("--format", action=_Once, metavar="FORMAT", default="plain",
-                   help="of --grades: " + ", ".join(FORMATS) + " (default plain)")
-    p.add_argument("--assignment", action=_Once, metavar="NAME", default="Mass-spring workbook",
-                   help="the assignment's name in the gradebook file; for Canvas the exact "
-                   "header of its column, e.g. 'Spring workbook (4821)'")
-    p.add_argument("--feedback", action=_Once, metavar="DIR", default=None,
-                   help="write one feedback text per student into DIR")
-    p.add_argument("--json", action=_Once, metavar="FILE", default=None,
-                   help="write every result as JSON")
-    p.add_argument("--timeout", action=_Once, metavar="S", default="60",
-                   help="seconds one file may take in LibreOffice (default 60)")
-    return p
+    _option(p, "--manifest", metavar="FILE", help="the class set's manifest.csv: names, emails, "
+            "roster columns and each student's tasks")
+    _option(p, "--grades", metavar="FILE", help="write the gradebook file to import")
+    _option(p, "--format", metavar="FORMAT", default="plain", help="of --grades: "
+            + "; ".join(f"{f.name} ({f.describe})" for f in FORMATS.values()) + " (default plain)")
+    _option(p, "--assignment", metavar="NAME", default="Mass-spring workbook",
+            help="the assignment's name in the gradebook file; for Canvas the exact header of its "
+            "column, e.g. 'Spring workbook (4821)'")
+    _option(p, "--feedback", metavar="DIR", help="write one feedback text per student into DIR")
+    _option(p, "--json", metavar="FILE", help="write every result as JSON")
+    _option(p, "--timeout", metavar="S", default="60",
+            help="seconds one file may take in LibreOffice (default 60)")
 
 
-def check_main(argv: list[str]) -> int:
+def _check_request(args):
+    """The check's options, checked before any file is read: the timeout, the manifest, the
+    assignment and every output's folder."""
+    from .classroom import manifest
+    from .grading.gradebook import FORMATS
+
+    if args.format not in FORMATS:
+        raise ParameterError(f"--format must be one of {', '.join(FORMATS)}; got {shown(args.format)}")
+    timeout = number(args.timeout)
+    if timeout is None or not 1 <= timeout <= 3600:
+        raise ParameterError(f"--timeout must be a number of seconds from 1 to 3600; got {shown(args.timeout)}")
+    missing = [path for path in args.paths if not os.path.exists(path)]
+    if missing:
+        raise ParameterError(f"PATH: no such file or folder: {shown(missing[0])}")
+    entries = manifest.read(args.manifest) if args.manifest else None
+    if not args.assignment.strip() or not args.assignment.isprintable():
+        raise ParameterError(f"--assignment must be a name of printable characters; got {shown(args.assignment)}")
+    for option, target in (("--grades", args.grades), ("--json", args.json)):
+        if target and not os.path.isdir(os.path.dirname(os.path.abspath(target))):
+            raise ParameterError(f"{option}: cannot write {shown(target)}: its folder does not exist")
+    return timeout, entries
+
+
+def check_main(args) -> int:
     """xlbuild check: usage errors first (exit 2), then every file, then the outputs."""
-    from . import classset, gradebook, grading, office
+    from .core.tasks import TASKS
+    from .grading import check, feedback, gradebook, report
 
-    p = check_parser()
-    args = p.parse_args(_join_values(p, argv))
-    try:
-        if args.format not in FORMATS:
-            raise ParameterError(f"--format must be one of {', '.join(FORMATS)}; got {shown(args.format)}")
-        timeout = number(args.timeout)
-        if timeout is None or not 1 <= timeout <= 3600:
-            raise ParameterError("--timeout must be a number of seconds from 1 to 3600; "
-                                 f"got {shown(args.timeout)}")
-        missing = [path for path in args.paths if not os.path.exists(path)]
-        if missing:
-            raise ParameterError(f"PATH: no such file or folder: {shown(missing[0])}")
-        manifest = None
-        if args.manifest:
-            try:
-                manifest = classset.read_manifest(args.manifest)
-            except (OSError, ValueError, KeyError, UnicodeDecodeError) as e:
-                raise ParameterError(f"--manifest: cannot read {shown(args.manifest)}: "
-                                     f"{getattr(e, 'strerror', None) or e}") from None
-        if not args.assignment.strip() or not args.assignment.isprintable():
-            raise ParameterError("--assignment must be a name of printable characters; "
-                                 f"got {shown(args.assignment)}")
-        for option, target in (("--grades", args.grades), ("--json", args.json)):
-            if target and not os.path.isdir(os.path.dirname(os.path.abspath(target))):
-                raise ParameterError(f"{option}: cannot write {shown(target)}: its folder does not exist")
-    except ParameterError as e:
-        return _fail(str(e))
+    timeout, entries = _check_request(args)
     bars = _Bars()
     try:
-        graded, unchecked = grading.grade_files([Path(x) for x in args.paths], manifest, timeout,
-                                                bars.start)
-    except office.OfficeError as e:
-        print(f"xlbuild: error: {e}", file=sys.stderr)
-        return EXIT_UNCHECKED
+        graded, unchecked = check.grade_files([Path(x) for x in args.paths], entries, timeout, bars.start)
     finally:
         bars.close()
-    tasks = tuple(t.name for t in _all_tasks())
-    print(gradebook.table(graded, unchecked, tasks), end="")
+    print(report.table(graded, unchecked, tuple(t.name for t in TASKS)), end="")
     try:
         if args.grades:
             _, left_out = gradebook.write_grades(Path(args.grades), args.format, graded, args.assignment)
             for path in left_out:
-                print(f"xlbuild: note: {path.name} is not in {args.grades}: its student is not known",
-                      file=sys.stderr)
+                _warn("note", f"{printable(path.name, 60)} is not in {args.grades}: its student is not known")
         if args.feedback:
-            gradebook.write_feedback(Path(args.feedback), graded)
+            feedback.write_feedback(Path(args.feedback), graded)
         if args.json:
-            gradebook.write_json(Path(args.json), graded, unchecked)
+            report.write_json(Path(args.json), graded, unchecked)
     except OSError as e:
-        return _fail(f"cannot write: {e.strerror or e}")
+        raise OutputError(f"cannot write: {e.strerror or e}") from None
     return EXIT_UNCHECKED if unchecked else 0
 
 
-def _all_tasks():
-    from .exercise import TASKS
-
-    return TASKS
+COMMANDS = (  # name, what it does, its options, its run
+    ("class", "Write one workbook per student of a roster, each with the student's own parameters, "
+     "plus manifest.csv (who got which file and parameters) and key.csv (the answers to check by "
+     "hand).", class_options, class_main),
+    ("check", "Grade the exercise workbooks students hand back (.xlsx, .xlsm, .ods): each task by "
+     "xlbuild's own computation, recalculated in LibreOffice with macros and links disabled, never "
+     "by the file's own checks or stored values.", check_options, check_main),
+)
