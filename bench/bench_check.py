@@ -23,7 +23,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from students import MISTAKES, model_student, write  # noqa: E402  (the test suite's students)
 
 from xlbuild.build import workbook
-from xlbuild.classroom import classset  # noqa: E402
+from xlbuild.classroom import manifest  # noqa: E402
 from xlbuild.core.params import Params  # noqa: E402
 
 
@@ -36,7 +36,7 @@ def returned(folder: Path, size: int) -> tuple[Path, Path]:
     back = folder / "back"
     back.mkdir()
     mistakes = [edit for edit, _ in MISTAKES.values()]
-    for i, row in enumerate(classset.read_manifest(folder / "set" / "manifest.csv")):
+    for i, row in enumerate(manifest.read(folder / "set" / "manifest.csv")):
         p = Params(**{n: float(row[n]) for n in ("m", "c", "k", "u0", "v0", "dt")})
         fin = write(folder / f"fin{i}.xlsx", workbook.build(p))
         edit = mistakes[i // 3 % len(mistakes)] if i % 3 == 2 else None

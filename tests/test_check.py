@@ -26,13 +26,15 @@ import spreadsheets as ss
 from students import FIG3, MISTAKES, model_student, write
 
 from xlbuild.build import exercise, workbook
-from xlbuild.classroom import classset
+from xlbuild.classroom import manifest
 from xlbuild.cli import main
+from xlbuild.core import tasks as catalogue
 from xlbuild.core.address import rc
 from xlbuild.core.layout import MASS_SPRING as MS
 from xlbuild.core.layout import SHEETS
 from xlbuild.core.params import Params
-from xlbuild.grading import office
+from xlbuild.grading import check, judge, office, results
+from xlbuild.grading import expected as reading
 
 
 def _lo_copy(src: Path, out: Path, fmt: str, work: Path) -> Path:
@@ -103,7 +105,7 @@ def _without_numerics(wb) -> None:
 
 
 UNSTABLE_DT = 0.5  # ω₀·Δt = 3.5 at figure 2's m, k: Euler, Euler–Cromer and RK4 all reach ±1E+100
-N = len(exercise.TASKS)
+N = len(catalogue.TASKS)
 
 
 def _set_check_u(wb) -> None:
@@ -127,14 +129,14 @@ def graded(corpus):
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(office.Calculator, "start", counted)
         t = time.monotonic()
-        done, unchecked = grading.grade_files([folder])
+        done, unchecked = check.grade_files([folder])
         seconds = time.monotonic() - t
     by_path = {g.file.resolve(): g for g in done}
     marks = {name: by_path.get(Path(path).resolve()) for name, path in files.items()}
     return marks, unchecked, seconds, len(started)
 
 
-def _failed(g) -> dict[str, grading.TaskResult]:
+def _failed(g) -> dict[str, results.TaskResult]:
     return {t.task: t for t in g.tasks if not t.passed}
 
 
@@ -163,7 +165,7 @@ def test_the_unstable_files_really_reach_the_cap(corpus):
     capped, uncapped = libreoffice_batch([str(files[f"{kind}, Δt where every method reaches the cap"])
                                           for kind in ("capped", "uncapped")])
     overflowed = []
-    for method in grading.MARCHES.values():
+    for method in reading.MARCHES.values():
         spots = [tab.cell(f"{method}_{x}", i) for x in "uv" for i in range(tab.rows)]
         assert max(abs(ss.cell(capped[nu.name], x)) for x in spots) == 1e100, method
         mine = [ss.cell(uncapped[nu.name], x) for x in spots]
@@ -178,7 +180,7 @@ def test_a_file_without_the_numerics_sheet_is_graded(graded):
     g = graded[0]["no Numerics sheet"]
     assert g is not None, graded[1]
     failed = _failed(g)
-    assert set(failed) == set(grading.MARCHES) and {t.why for t in failed.values()} == {"is empty"}
+    assert set(failed) == set(reading.MARCHES) and {t.why for t in failed.values()} == {"is empty"}
 
 
 def test_the_empty_exercise_fails_every_task_as_empty(graded):
@@ -248,11 +250,11 @@ def test_the_checker_reads_the_files_inputs_not_figure_2s(corpus):
     graded as if it held figure 2's inputs would fail U."""
     folder, files = corpus
     with office.Calculator() as calc, \
-            calc.open(files["model figure 3"], grading.area(), grading.formula_area()) as book:
-        inputs = grading.file_inputs(book.values)
+            calc.open(files["model figure 3"], reading.area(), reading.formula_area()) as book:
+        inputs = reading.file_inputs(book.values)
         assert (inputs.params.m, inputs.params.c, inputs.params.k) == (FIG3["m"], FIG3["c"], FIG3["k"])
-        wrong = grading.Inputs(Params(), inputs.time_row)
-        result = grading.judge(exercise.BY_NAME["U"], book.values, grading.expected(wrong))
+        wrong = reading.Inputs(Params(), inputs.time_row)
+        result = judge.judge(catalogue.BY_NAME["U"], book.values, reading.expected(wrong))
         assert not result.passed
 
 
@@ -260,12 +262,12 @@ def test_a_file_that_takes_too_long_is_killed_and_the_next_one_checked(corpus):
     folder, files = corpus
     with office.Calculator(timeout=0.05) as calc:
         with pytest.raises(office.Failed, match="timed out"), \
-                calc.open(files["model"], grading.area(), grading.formula_area()):
+                calc.open(files["model"], reading.area(), reading.formula_area()):
             pass
         assert calc.proc is None  # the worker and its soffice killed
         calc.timeout = 60
-        with calc.open(files["model"], grading.area(), grading.formula_area()) as book:
-            p = grading.file_inputs(book.values).params
+        with calc.open(files["model"], reading.area(), reading.formula_area()) as book:
+            p = reading.file_inputs(book.values).params
             assert (p.m, p.c, p.k, p.u0, p.v0) == (5.1, 2.3, 250, 1.9, 1.6)
     assert not ss.processes_mentioning(str(calc.folder))
 
@@ -281,15 +283,15 @@ def returned_set(tmp_path_factory):
     roster.write_text("First name;Surname;ID number;Email address\nAna;Silva;A1;ana@x.pt\n"
                       "João;Sá;A2;joao@x.pt\nInês;Côrte-Real;A3;ines@x.pt\n", encoding="utf-8")
     assert main(["class", str(roster), "-o", str(root / "set"), "--exercise", "--seed", "3"]) == 0
-    manifest = classset.read_manifest(root / "set" / "manifest.csv")
+    rows = [e.columns for e in manifest.read(root / "set" / "manifest.csv")]
     back = root / "back"
     back.mkdir()
-    for row in manifest:
+    for row in rows:
         p = Params(**{n: float(row[n]) for n in ("m", "c", "k", "u0", "v0", "dt")})
         fin = write(root / f"fin-{row['id']}.xlsx", workbook.build(p))
         mistake = MISTAKES["v: u shifted by a row"][0] if row["id"] == "A2" else None
         model_student(fin, root / "set" / row["file"], back / row["file"], mistake)
-    by_id = {r["id"]: r for r in manifest}
+    by_id = {r["id"]: r for r in rows}
     (back / by_id["A2"]["file"]).rename(back / "my homework.xlsx")
     shutil.copy(back / by_id["A3"]["file"], back / "A3 again.xlsx")
     (back / by_id["A1"]["file"]).rename(back / "A1 original.xlsx")
@@ -300,7 +302,7 @@ def returned_set(tmp_path_factory):
 
 def test_identity_comes_from_the_properties_even_when_renamed(returned_set):
     root, back, by_id = returned_set
-    done, unchecked = grading.grade_files([back], classset.read_manifest(root / "set" / "manifest.csv"))
+    done, unchecked = check.grade_files([back], manifest.read(root / "set" / "manifest.csv"))
     got = {g.file.name: g for g in done}
     assert got["my homework.xlsx"].student.id == "A2" and got["my homework.xlsx"].student.email == "joao@x.pt"
     assert set(_failed(got["my homework.xlsx"])) == {"V"}
@@ -461,9 +463,9 @@ def test_an_answer_nobody_waited_for_does_not_shift_the_next(corpus):
     next file: the next file's values are its own, not the stale answer."""
     folder, files = corpus
     with office.Calculator() as calc:
-        with calc.open(files["model figure 3"], grading.area(), grading.formula_area()) as book:
+        with calc.open(files["model figure 3"], reading.area(), reading.formula_area()) as book:
             book.send({f"{MS.name}!{MS.cells['m']}": 9.5})  # never waited for
-        with calc.open(files["model"], grading.area(), grading.formula_area()) as book:
-            p = grading.file_inputs(book.values).params
+        with calc.open(files["model"], reading.area(), reading.formula_area()) as book:
+            p = reading.file_inputs(book.values).params
             assert (p.m, p.k) == (5.1, 250)
             assert book.recalculate({f"{MS.name}!{MS.cells['m']}": 2.5})[MS.name][rc(MS.cells["m"])] == 2.5

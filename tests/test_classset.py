@@ -29,8 +29,9 @@ import pytest
 import spreadsheets as ss
 from workbooks import cached
 
-from xlbuild.classroom import classset
+from xlbuild.classroom import classset, manifest
 from xlbuild.cli import main
+from xlbuild.core import tasks as catalogue
 from xlbuild.core.layout import MASS_SPRING as L
 from xlbuild.core.layout import SHEETS
 
@@ -149,11 +150,10 @@ def test_adding_a_student_changes_no_other_file_and_a_rebuild_is_byte_identical(
 
 
 def test_one_worker_and_every_core_write_the_same_bytes(tmp_path):
-    from xlbuild.build import exercise
     from xlbuild.classroom import roster as roster_module
     from xlbuild.classroom import variants
 
-    tasks = tuple(t.name for t in exercise.choose("OMEGA_ALPHA")[0])  # with U and V, which need it
+    tasks = tuple(t.name for t in catalogue.choose("OMEGA_ALPHA")[0])  # with U and V, which need it
     order = classset.Order(roster_module.parse(MOODLE), 2, variants.load_config(), tasks)
     one = classset.write(order, tmp_path / "one", workers=1)
     two = classset.write(order, tmp_path / "two", workers=2)
@@ -310,12 +310,12 @@ def test_hostile_ids_and_names_never_leave_dir_or_collide(tmp_path, capsys):
         assert not f.startswith((".", "-")) and len(f.encode()) <= 100
         assert f.split(".")[0].casefold() not in reserved and set(f) <= set(
             "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789.-_+"), f
-    manifest = classset.read_manifest(out / "manifest.csv")
-    assert [(r["id"], r["name"]) for r in manifest] == [(i, n.strip()) for i, n in HOSTILE]
+    listed = [e.columns for e in manifest.read(out / "manifest.csv")]
+    assert [(r["id"], r["name"]) for r in listed] == [(i, n.strip()) for i, n in HOSTILE]
     with open(out / "manifest.csv", encoding="utf-8-sig", newline="") as f:  # no cell starts a formula
         starts = [c for row in csv.reader(f) for c in row if c.startswith(("=", "+", "-", "@"))]
     assert starts and all(_is_number(c) for c in starts), starts  # v0 = -2.3 stays a number
-    evil = next(r for r in manifest if r["id"] == "ends.")
+    evil = next(r for r in listed if r["id"] == "ends.")
     assert properties(out / evil["file"])["xlbuild.student_name"] == '=HYPERLINK("http://evil")'
     shown = cached(out / evil["file"])[L.name][L.cells["prepared_for"]]
     assert shown.startswith("Prepared for =HYPERLINK") and isinstance(shown, str)  # a text, not a formula

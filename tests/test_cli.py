@@ -9,7 +9,8 @@ import sys
 import pytest
 from workbooks import cached
 
-from xlbuild.cli import _axis, main
+from xlbuild.build.request import axis
+from xlbuild.cli import main
 from xlbuild.core.errors import ParameterError
 from xlbuild.core.layout import MASS_SPRING as L
 from xlbuild.core.params import Params, check
@@ -184,7 +185,7 @@ def test_numbers_only_in_plain_ascii_form(tmp_path, option, names, value):
 def test_plain_numbers_accepted_and_the_library_refuses_the_same():
     for text in ["5", "-.5", "+2", "1e-3", "1E3", "2.", ".5"]:
         assert check("v0", text) == float(text)
-        assert _axis("t", text.lstrip("+-")) == float(text.lstrip("+-"))
+        assert axis("t", text.lstrip("+-")) == float(text.lstrip("+-"))
     assert Params(m=5).m == 5.0 and Params(m="2.5").m == 2.5
     for bad in ["５", "1_0", " 5", True]:
         with pytest.raises(ParameterError, match=r"^--m \(mass\) must be a number from"):

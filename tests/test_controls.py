@@ -295,7 +295,7 @@ def test_libreoffice_keeps_the_comments_and_the_button(ods_content):
 def test_moving_a_bar_in_libreoffice_writes_the_linked_cell_and_recalculates(book):
     """Setting the control model's ScrollValue is enough: its OCellValueBinding writes T4."""
     cells = ["MassSpring!T4", "MassSpring!C4", "TimeState!T2", "TimeState!F2"]
-    cmd = [SYSTEM_PYTHON, str(HERE / "uno_scrollbars.py"), str(book),
+    cmd = [SYSTEM_PYTHON, str(HERE / "support" / "uno_scrollbars.py"), str(book),
            "--set", "MassSpring!T4=80", "--set", "TimeState!T2=90"]
     for cell in cells:
         cmd += ["--cell", cell]

@@ -26,6 +26,7 @@ from test_sweep import differences_from_cache, error_cells
 
 from xlbuild.build import exercise, workbook
 from xlbuild.core import model
+from xlbuild.core import tasks as catalogue
 from xlbuild.core.address import absolute
 from xlbuild.core.layout import MASS_SPRING as MS
 from xlbuild.core.layout import SHEETS
@@ -35,7 +36,7 @@ TASK_TEXTS = tomllib.loads((Path(__file__).resolve().parents[1] / "templates" / 
                            .read_text(encoding="utf-8"))["tasks"]
 TS, TK, NU = SHEETS["time_state"], SHEETS["tasks"], SHEETS["numerics"]
 TAB, TASKS = MS.tables["table"], TK.tables["table"]
-NAMES = [t.name for t in exercise.TASKS]
+NAMES = [t.name for t in catalogue.TASKS]
 # the tasks whose cells read another task's: ω and α feed u and v; t, u, v the projection
 BUILDS_ON = {"OMEGA_ALPHA": {"U", "V"}, "TIME": {"U", "V", "PROJECTION"}, "U": {"PROJECTION"},
              "V": {"PROJECTION"}, "ROTATION": {"PROJECTION"}}
@@ -60,9 +61,9 @@ def books(tmp_path_factory):
     out["empty"] = write(folder / "empty.xlsx", exercise.build(Params()))
     out["empty over"] = write(folder / "empty-over.xlsx", exercise.build(Params(c=107.1)))
     out["empty coarse"] = write(folder / "empty-coarse.xlsx", exercise.build(Params(dt=0.1)))
-    out["tasks U"] = write(folder / "tasks-u.xlsx", exercise.build(Params(), exercise.choose("U")[0]))
+    out["tasks U"] = write(folder / "tasks-u.xlsx", exercise.build(Params(), catalogue.choose("U")[0]))
     out["tasks numerics"] = write(folder / "tasks-numerics.xlsx",
-                                  exercise.build(Params(), exercise.choose("euler,Euler_Cromer,RK4")[0]))
+                                  exercise.build(Params(), catalogue.choose("euler,Euler_Cromer,RK4")[0]))
     for name, p in STUDENTS.items():
         slug = re.sub(r"\W+", "-", name)
         fin = write(folder / f"finished-{slug}.xlsx", workbook.build(Params(**p)))
@@ -203,11 +204,11 @@ EMPTY = ""
 
 def test_tasks_take_along_what_would_break(tmp_path):
     """ω empty would make u and v #DIV/0!, an empty T the projection's MMULT #VALUE!."""
-    chosen, added = exercise.choose("omega_alpha, spring")
+    chosen, added = catalogue.choose("omega_alpha, spring")
     assert [t.name for t in chosen] == ["OMEGA_ALPHA", "U", "V", "SPRING", "PROJECTION"]
     assert added == ("U", "V", "PROJECTION")
-    assert exercise.choose("ROTATION")[1] == exercise.choose("time")[1] == ("PROJECTION",)
-    assert exercise.choose("SPRING,ANIMATION")[1] == ()
+    assert catalogue.choose("ROTATION")[1] == catalogue.choose("time")[1] == ("PROJECTION",)
+    assert catalogue.choose("SPRING,ANIMATION")[1] == ()
     r = run(tmp_path, "--exercise", "--tasks", "OMEGA_ALPHA")
     assert r.returncode == 0 and "takes U, V, PROJECTION along" in r.stderr, r.stderr
 
@@ -216,7 +217,7 @@ def test_the_numerics_tasks_take_nothing_along(books, lo, tmp_path):
     """--tasks EULER,EULER_CROMER,RK4: only the ten Numerics columns empty (what reads them,
     the errors, energies and summary, computes with 0 and shows no error: the test above); their
     checks empty, every other ✓, cached and in LibreOffice; the CLI takes the names in any case."""
-    chosen, added = exercise.choose("euler,Euler_Cromer,RK4")
+    chosen, added = catalogue.choose("euler,Euler_Cromer,RK4")
     assert [t.name for t in chosen] == MARCHES and added == ()
     ws = openpyxl.load_workbook(books["tasks numerics"])[NU.name]
     tab = NU.tables["table"]
@@ -320,7 +321,7 @@ def test_exercise_macro_moves_the_time_and_holds_no_formula(tmp_path):
     refs = [f"{MS.name}!{helper}", f"{MS.name}!{MS.cells['time']}",
             f"{MS.name}!{TAB.cell('t', TAB.rows - 1)}"]
     url = "vnd.sun.star.script:VBAProject.Animation.Animate?language=Basic&location=document"
-    out = subprocess.run([uno_python(), str(Path(__file__).parent / "uno_run_macro.py"), str(path), url,
+    out = subprocess.run([uno_python(), str(Path(__file__).parent / "support" / "uno_run_macro.py"), str(path), url,
                           str(tmp_path / "profile"), json.dumps(refs)], capture_output=True, text=True,
                          timeout=300)
     assert out.returncode == 0, out.stderr[-3000:]

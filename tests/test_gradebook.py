@@ -18,8 +18,10 @@ from pathlib import Path
 import pytest
 
 from xlbuild.classroom import roster
+from xlbuild.classroom.roster import Student
+from xlbuild.grading import feedback, report
 from xlbuild.grading import gradebook as gb
-from xlbuild.grading.judge import Graded, Student, TaskResult, Unchecked
+from xlbuild.grading.results import Graded, TaskResult, Unchecked
 
 TASKS = ("OMEGA_ALPHA", "TIME", "U", "V")
 HYPERLINK = '=HYPERLINK("http://x")'
@@ -93,7 +95,7 @@ def test_moodle_feedback_is_one_printable_line_of_sane_length(tmp_path):
     rows = read_csv(path)
     assert rows[1][3].startswith("0/4: OMEGA_ALPHA (MassSpring!C14: a long explanation with a line break")
     assert len(rows[1][3]) <= 500 and rows[1][3].endswith("…")
-    assert rows[2][3] == "3/4: TIME (MassSpring!B14: =1+1[31m red); the file's id is s1's[2J"
+    assert rows[2][3] == "3/4: TIME (MassSpring!B14: =1+1?[31m red); the file's id is s1's?[2J"
     assert all(c.isprintable() for row in rows for cell in row for c in cell)
 
 
@@ -103,7 +105,7 @@ def manifest_student(s: roster.Student) -> Student:
     """The checker's Student for a roster student: its manifest row is our columns, then the
     roster's own (classset.manifest)."""
     row = {"id": s.id, "name": s.name, "email": s.email, "file": f"{s.id}.xlsx", **s.columns}
-    return Student(s.id, s.name, s.email, row)
+    return Student(s.id, s.name, s.email, columns=row)
 
 
 def test_canvas_header_points_possible_and_the_rosters_own_values(tmp_path):
@@ -181,17 +183,17 @@ def test_unknown_format_and_bad_arguments_are_refused(tmp_path):
 # -- feedback ---------------------------------------------------------------------------------
 
 def test_feedback_text_names_the_wrong_cell_and_the_mistake():
-    text = gb.feedback_text(ADA)
+    text = feedback.feedback_text(ADA)
     assert text.startswith("Hello Ada Lovelace,\n")
     assert "3 of 4 tasks right" in text
     assert f"V, the velocity v(t): the first wrong cell is MassSpring!D14: {WHY_V}." in text
     assert "- U, the displacement u(t): right." in text and "OMEGA_ALPHA" in text
     assert "About the file" not in text
-    hostile = gb.feedback_text(Graded(Path("x.xlsx"), Student("e", CONTROL), HOSTILE.tasks, HOSTILE.flags))
-    assert "Hello Eve[2J Evil," in hostile and "the file's id is s1's[2J" in hostile
+    hostile = feedback.feedback_text(Graded(Path("x.xlsx"), Student("e", CONTROL), HOSTILE.tasks, HOSTILE.flags))
+    assert "Hello Eve?[2J? Evil?," in hostile and "the file's id is s1's?[2J" in hostile
     assert all(c.isprintable() for line in hostile.splitlines() for c in line)
     assert "\x1b" not in hostile and "\r" not in hostile and "\u202e" not in hostile
-    assert gb.feedback_text(NOBODY).startswith("Hello,\n")
+    assert feedback.feedback_text(NOBODY).startswith("Hello,\n")
 
 
 def test_feedback_files_stay_in_their_folder_and_are_distinct(tmp_path):
@@ -202,7 +204,7 @@ def test_feedback_files_stay_in_their_folder_and_are_distinct(tmp_path):
     graded += [ADA, ADA, NOBODY, NOBODY]  # the same student's file twice; two files without one
     outside = tmp_path / "x.txt"
     folder = tmp_path / "deep" / "feedback"
-    paths = gb.write_feedback(folder, graded)
+    paths = feedback.write_feedback(folder, graded)
     assert len(paths) == len(graded) == len({p.name.casefold() for p in paths})
     assert sorted(os.listdir(folder)) == sorted(p.name for p in paths)  # nothing else, no temp file
     assert not outside.exists() and sorted(os.listdir(tmp_path)) == ["deep"]
@@ -216,7 +218,7 @@ def test_feedback_files_stay_in_their_folder_and_are_distinct(tmp_path):
     ada = [p.name for p in paths if "Ada" in p.name]
     assert ada == ["s1_Ada-Lovelace.txt", "s1_Ada-Lovelace-2.txt"]
     assert [p.name for p in paths[-2:]] == ["unidentified_anon.txt", "unidentified_anon-2.txt"]
-    assert paths[0].read_text(encoding="utf-8") == gb.feedback_text(graded[0])
+    assert paths[0].read_text(encoding="utf-8") == feedback.feedback_text(graded[0])
 
 
 def test_feedback_does_not_follow_a_planted_symlink(tmp_path):
@@ -224,13 +226,13 @@ def test_feedback_does_not_follow_a_planted_symlink(tmp_path):
     folder.mkdir()
     target.write_text("keep")
     (folder / "s1_Ada-Lovelace.txt").symlink_to(target)
-    [path] = gb.write_feedback(folder, [ADA])
+    [path] = feedback.write_feedback(folder, [ADA])
     assert target.read_text() == "keep"
     assert not path.is_symlink() and path.read_text(encoding="utf-8").startswith("Hello Ada")
 
 
 def test_a_failed_write_leaves_the_old_feedback_and_no_temporary_file(tmp_path, monkeypatch):
-    [path] = gb.write_feedback(tmp_path, [ADA])
+    [path] = feedback.write_feedback(tmp_path, [ADA])
     before = path.read_bytes()
 
     def fail(src, dst):
@@ -238,7 +240,7 @@ def test_a_failed_write_leaves_the_old_feedback_and_no_temporary_file(tmp_path, 
 
     monkeypatch.setattr(os, "replace", fail)
     with pytest.raises(OSError):
-        gb.write_feedback(tmp_path, [HOSTILE, ADA])
+        feedback.write_feedback(tmp_path, [HOSTILE, ADA])
     assert path.read_bytes() == before and os.listdir(tmp_path) == [path.name]
 
 
@@ -246,12 +248,12 @@ def test_a_failed_write_leaves_the_old_feedback_and_no_temporary_file(tmp_path, 
 
 def test_table_shows_marks_scores_flags_and_unchecked_reasons():
     wide = Graded(Path("w.xlsx"), Student("s5", "王小明😀" + CONTROL + LONG), (ok("U"), ok("V")))
-    lines = gb.table([ADA, HOSTILE, NOBODY, wide], UNCHECKED, TASKS).splitlines()
+    lines = report.table([ADA, HOSTILE, NOBODY, wide], UNCHECKED, TASKS).splitlines()
     assert lines[0].split() == ["id", "name", *TASKS, "score", "flags"]
     assert lines[1].split() == ["s1", "Ada", "Lovelace", "✓", "✓", "✓", "✗", "3/4"]
-    assert lines[2].split()[:2] == ["../../x", HYPERLINK] and "the file's id is s1's[2J" in lines[2]
+    assert lines[2].split()[:2] == ["../../x", HYPERLINK] and "the file's id is s1's?[2J" in lines[2]
     assert lines[3].split() == ["?", "anon.xlsx", "·", "·", "✓", "✗", "1/2"]  # no student: the file
-    assert lines[4].split()[:3] == ["s5", "王小明😀Eve[2J", "EvilLLLL…"]  # 24 columns: 王小明😀 are 8
+    assert lines[4].split()[:3] == ["s5", "王小明😀Eve?[2J?", "Evil?L…"]  # 24 columns: 王小明😀 are 8
     assert lines[5:] == ["in/notes.xlsx: not a spreadsheet", "in/locked .xlsx: password-protected"]
     assert all(c.isprintable() for line in lines for c in line)
 
@@ -266,16 +268,16 @@ def test_table_shows_marks_scores_flags_and_unchecked_reasons():
 
 
 def test_table_of_only_unchecked_files():
-    assert gb.table([], UNCHECKED[:1], TASKS) == "in/notes.xlsx: not a spreadsheet\n"
-    assert gb.table([], [], TASKS) == ""
-    assert gb.table([ADA], [], TASKS).endswith("3/4\n")  # every line ends: the CLI prints it as is
+    assert report.table([], UNCHECKED[:1], TASKS) == "in/notes.xlsx: not a spreadsheet\n"
+    assert report.table([], [], TASKS) == ""
+    assert report.table([ADA], [], TASKS).endswith("3/4\n")  # every line ends: the CLI prints it as is
 
 
 # -- JSON and determinism ---------------------------------------------------------------------
 
 def test_json_round_trips_everything(tmp_path):
     path = tmp_path / "results.json"
-    gb.write_json(path, [ADA, NOBODY], UNCHECKED)
+    report.write_json(path, [ADA, NOBODY], UNCHECKED)
     data = json.loads(path.read_text(encoding="utf-8"))
     assert data == {
         "graded": [
@@ -292,7 +294,7 @@ def test_json_round_trips_everything(tmp_path):
         "unchecked": [{"file": "in/notes.xlsx", "reason": "not a spreadsheet"},
                       {"file": "in/locked\n.xlsx", "reason": "password-protected"}],
     }
-    gb.write_json(path, [HOSTILE], [])  # a stranger's text kept exactly, as JSON escapes it
+    report.write_json(path, [HOSTILE], [])  # a stranger's text kept exactly, as JSON escapes it
     back = json.loads(path.read_text(encoding="utf-8"))["graded"][0]
     assert back["student"]["name"] == HYPERLINK and back["tasks"]["TIME"]["why"] == "=1+1\x1b[31m red"
     assert "\x1b" not in path.read_text(encoding="utf-8")
@@ -302,12 +304,12 @@ def test_json_round_trips_everything(tmp_path):
 
 def test_undecodable_file_names_do_not_break_the_files(tmp_path):
     odd = Graded(Path(os.fsdecode(b"caf\xe9.xlsx")), Student("s3", "Zoë"), (ok("U"),))
-    gb.write_json(tmp_path / "r.json", [odd], [Unchecked(Path("\udcff.xlsx"), "damaged")])
+    report.write_json(tmp_path / "r.json", [odd], [Unchecked(Path("\udcff.xlsx"), "damaged")])
     data = json.loads((tmp_path / "r.json").read_bytes().decode("utf-8"))
     assert data["graded"][0]["file"] == "caf\ufffd.xlsx"
     gb.write_grades(tmp_path / "p.csv", "plain", [odd], "A")
-    assert read_csv(tmp_path / "p.csv")[1][-1] == "caf.xlsx"
-    assert "s3_Zoe.txt" in [p.name for p in gb.write_feedback(tmp_path / "fb", [odd])]
+    assert read_csv(tmp_path / "p.csv")[1][-1] == "caf?.xlsx"  # a byte that is no character
+    assert "s3_Zoe.txt" in [p.name for p in feedback.write_feedback(tmp_path / "fb", [odd])]
 
 
 def test_identical_input_gives_identical_bytes(tmp_path):
@@ -317,8 +319,8 @@ def test_identical_input_gives_identical_bytes(tmp_path):
         out.mkdir()
         for fmt in gb.FORMATS:
             gb.write_grades(out / f"{fmt}.csv", fmt, graded, "Spring (4821)", max_points=7)
-        gb.write_json(out / "r.json", graded, UNCHECKED)
-        gb.write_feedback(out / "fb", graded)
+        report.write_json(out / "r.json", graded, UNCHECKED)
+        feedback.write_feedback(out / "fb", graded)
 
     def files(folder: Path) -> dict[str, bytes]:
         return {os.fspath(p.relative_to(folder)): p.read_bytes()
@@ -326,4 +328,4 @@ def test_identical_input_gives_identical_bytes(tmp_path):
 
     a, b = files(tmp_path / "a"), files(tmp_path / "b")
     assert a == b and len(a) == 3 + 1 + 4
-    assert gb.table(graded, UNCHECKED, TASKS) == gb.table(list(graded), list(UNCHECKED), TASKS)
+    assert report.table(graded, UNCHECKED, TASKS) == report.table(list(graded), list(UNCHECKED), TASKS)

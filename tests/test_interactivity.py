@@ -47,7 +47,7 @@ from xlbuild.core.params import Params
 
 HERE = Path(__file__).resolve().parent
 TEMPLATES = HERE.parent / "templates"
-HELPER = HERE / "uno_interactivity.py"
+HELPER = HERE / "support" / "uno_interactivity.py"
 HELPER_TIMEOUT = 240
 
 with open(TEMPLATES / "controls.toml", "rb") as f:

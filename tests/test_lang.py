@@ -25,11 +25,12 @@ from text_fit import cut_texts
 from workbooks import in_every_language
 
 from xlbuild.build import exercise, workbook
-from xlbuild.classroom import classset
+from xlbuild.classroom import classset, manifest
+from xlbuild.core import tasks as catalogue
 from xlbuild.core import texts
 from xlbuild.core.layout import MASS_SPRING as MS
 from xlbuild.core.params import Params
-from xlbuild.grading import gradebook
+from xlbuild.grading import check, feedback
 
 TEMPLATES = Path(__file__).resolve().parents[1] / "templates"
 LANG_DIR = TEMPLATES / "lang"
@@ -112,7 +113,7 @@ def books(tmp_path_factory) -> dict[tuple[str, str], Path]:
     out = in_every_language(folder)
     for lang in texts.LANGS:
         words = texts.load(lang)
-        some = exercise.choose("U")[0]  # the other tasks "filled in for you"
+        some = catalogue.choose("U")[0]  # the other tasks "filled in for you"
         out[lang, "some tasks"] = _put(folder / f"{lang}-some.xlsx",
                                        exercise.package(exercise.build(Params(), some, texts=words)))
         for name, p in SHOWN_TOO.items():
@@ -262,20 +263,20 @@ def test_check_grades_a_file_in_any_language(tmp_path):
     empty = tmp_path / "empty-pt.xlsx"
     empty.write_bytes((tmp_path / "ex-pt.xlsx").read_bytes())
     row = {"id": "p1", "name": "Inês Côrte-Real", "email": "", "file": empty.name, "tasks": "", "lang": "pt"}
-    graded, unchecked = grading.grade_files([*files, empty], [row])
+    graded, unchecked = check.grade_files([*files, empty], [row])
     assert not unchecked
-    n = len(exercise.TASKS)
+    n = len(catalogue.TASKS)
     by_name = {g.file.name: g for g in graded}
     assert {f.name: (by_name[f.name].score, by_name[f.name].max_score) for f in files} == {
         f.name: (n, n) for f in files}
     pt = flat(_load("pt"))
     g = by_name[empty.name]
     assert g.score == 0 and all(t.why == EN["grading.empty"] for t in g.tasks)  # the gradebook's
-    text = gradebook.feedback_text(g)
+    text = feedback.feedback_text(g)
     assert text.startswith(pt["feedback.hello"].format(name="Inês Côrte-Real"))
     assert pt["grading.empty"] in text and EN["grading.empty"] not in text
     assert pt["tasks.U.title"] in text
-    assert gradebook.feedback_text(by_name["back-de.xlsx"]).startswith(EN["feedback.hello_unnamed"])
+    assert feedback.feedback_text(by_name["back-de.xlsx"]).startswith(EN["feedback.hello_unnamed"])
 
 
 # -- choosing the language ------------------------------------------------------------------------
@@ -304,7 +305,7 @@ def test_a_rosters_lang_column_chooses_each_students_language(tmp_path):
     roster.write_text("id,name,lang\ns1,Ana Silva,PT\ns2,Max Muster, de \ns3,Jo Bloggs,\n", encoding="utf-8")
     r = _run(tmp_path, "class", str(roster), "-o", "set", "--lang", "es")
     assert r.returncode == 0, r.stderr
-    with open(tmp_path / "set" / classset.MANIFEST, encoding="utf-8-sig") as f:
+    with open(tmp_path / "set" / manifest.MANIFEST, encoding="utf-8-sig") as f:
         rows = {row["id"]: row for row in csv.DictReader(f)}
     assert {i: row["lang"] for i, row in rows.items()} == {"s1": "pt", "s2": "de", "s3": "es"}
     for sid, lang in (("s1", "pt"), ("s2", "de"), ("s3", "es")):

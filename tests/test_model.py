@@ -9,6 +9,7 @@ from scipy.integrate import solve_ivp
 from workbooks import TABLE_ROWS
 
 from xlbuild.core import model
+from xlbuild.core.texts import EN
 
 
 def _ode_reference(p, t):
@@ -71,7 +72,7 @@ def test_ode_residual_and_velocity_is_derivative(case):
 @pytest.mark.parametrize("case", list(CASES))
 def test_regime(case):
     p = CASES[case]
-    assert model.regime(p["m"], p["c"], p["k"]) == REGIMES[case]
+    assert EN.regime(model.regime(p["m"], p["c"], p["k"])) == REGIMES[case]
 
 
 def test_state_curve_is_closed_when_undamped():

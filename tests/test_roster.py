@@ -63,7 +63,7 @@ def test_an_id_only_roster_and_blank_lines_and_spaces():
     ("id,name\n", "no student"),
     ("id\x00,name\n", "not a text file"),
     ("id\n" + "x" * 101 + "\n", "row 2: id 'xxxxxxxxx"),
-    ("id\ns1\ts2\n", "row 2: id 's1?s2' holds a control character"),
+    ("id\ns1\ts2\n", "row 2: id 's1 s2' holds a control character"),
     ("id,name\nab,Ada\nAB,Bob\n", "row 3: id 'AB' is on row 2 too (ids differ only in case"),
 ])
 def test_bad_rosters_are_one_line_naming_the_row(text, words):

@@ -39,6 +39,7 @@ from xlbuild.build.workbook import save
 from xlbuild.core.layout import MASS_SPRING as MS
 from xlbuild.core.layout import SHEETS
 from xlbuild.core.params import Params
+from xlbuild.core.texts import EN
 
 TOLERANCE = 1e-9
 BAND = Fraction("1e-12")  # the sheet's critical band, restated (README: formulas in every regime)
@@ -379,6 +380,6 @@ def test_the_time_step_warning_follows_the_scroll_bars(tmp_path):
                {"path": path, "inputs": at(m=20, k=0.1, c=150)}]  # over-damped, decays slowly
     shown = [cell(rows[MS.name], MS.cells["dt_warning"]) for rows in libreoffice_batch(entries)]
     assert shown[0] in (None, "")
-    assert shown[1] == model.COARSE and shown[2] == model.SHORT
+    assert shown[1] == EN["warning"]["coarse"] and shown[2] == EN["warning"]["short"]
     lam1 = model.roots(20, 150, 0.1)[0]  # −0.00067/s: the decay takes 1500 s, the table 20 s
-    assert 20 < -1 / lam1 / 4 and shown[3] == model.SHORT
+    assert 20 < -1 / lam1 / 4 and shown[3] == EN["warning"]["short"]

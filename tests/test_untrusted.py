@@ -23,8 +23,8 @@ import olefile
 import pytest
 
 from xlbuild.core.layout import SHEETS
-from xlbuild.grading import untrusted
-from xlbuild.grading.untrusted import Package, Refused, find, inspect
+from xlbuild.grading import gate
+from xlbuild.grading.gate import Package, Refused, find, inspect
 
 MS, TS, NU = (SHEETS[k].name for k in ("mass_spring", "time_state", "numerics"))
 BOOK = (MS, TS, NU)  # the sheets of an xlbuild workbook, in order
@@ -168,7 +168,7 @@ def test_real_files_pass_with_a_tenth_of_each_size_limit(corpus, key, monkeypatc
     workbook of a class set as the fullest, still passes comfortably: with every size limit
     (file, entries, bytes, rows, cells, XML elements) divided by MARGIN."""
     for name in SIZE_LIMITS:
-        monkeypatch.setattr(untrusted, name, getattr(untrusted, name) // MARGIN)
+        monkeypatch.setattr(gate, name, getattr(gate, name) // MARGIN)
     got = timed(corpus[key])
     assert isinstance(got, Package), got
 
@@ -329,19 +329,19 @@ def test_password_protected_files_are_what_they_say(corpus):
     """LibreOffice's encrypted .xlsx is an OLE file with EncryptionInfo (olefile agrees), its
     encrypted .ods a zip whose manifest holds encryption data; the synthetic OLE file too."""
     for key in ("encrypted_xlsx", "encrypted_ole"):
-        assert corpus[key].read_bytes().startswith(untrusted.OLE_MAGIC)
+        assert corpus[key].read_bytes().startswith(gate.OLE_MAGIC)
         with olefile.OleFileIO(os.fspath(corpus[key])) as ole:
             assert ole.exists("EncryptionInfo") and ole.exists("EncryptedPackage")
     manifest = zipfile.ZipFile(corpus["encrypted_ods"]).read("META-INF/manifest.xml")
     assert b"manifest:encryption-data" in manifest
-    assert untrusted._ole_names(corpus["old_xls"].read_bytes()) >= {"Workbook"}
+    assert gate._ole_names(corpus["old_xls"].read_bytes()) >= {"Workbook"}
 
 
 def test_a_declaration_across_a_chunk_boundary_is_found(tmp_path):
     """The scan keeps the end of each chunk: '<!DOC' in one, 'TYPE' in the next."""
     for cut in (1, 3, 5, 8):
         entries = hostile._entries(hostile.workbook_bytes())
-        entries["xl/media/note.xml"] = b" " * (untrusted.CHUNK - cut) + b'<!DOCTYPE x [<!ENTITY a "b">]><x/>'
+        entries["xl/media/note.xml"] = b" " * (gate.CHUNK - cut) + b'<!DOCTYPE x [<!ENTITY a "b">]><x/>'
         path = tmp_path / f"split{cut}.xlsx"
         path.write_bytes(hostile._zip(entries))
         got = inspect(path)
@@ -381,17 +381,17 @@ def test_only_libreoffices_own_library_doctype_is_allowed(corpus, tmp_path):
 ])
 def test_formulas_that_reach_out(formula, refused):
     if refused is None:
-        untrusted._check_formula(formula, MS)
+        gate._check_formula(formula, MS)
     else:
-        with pytest.raises(untrusted._Refuse, match=refused):
-            untrusted._check_formula(formula, MS)
+        with pytest.raises(gate._Refuse, match=refused):
+            gate._check_formula(formula, MS)
 
 
 def test_messages_echo_little_and_only_printable(corpus):
     reason = inspect(corpus["escape"]).reason
     echoed = reason.removeprefix("damaged: an unsafe entry name ")
     assert "\x1b" not in reason and "\x07" not in reason and reason.isprintable()
-    assert len(echoed) <= untrusted.MAX_SHOWN and echoed.endswith("…")
+    assert len(echoed) <= gate.MAX_SHOWN and echoed.endswith("…")
 
 
 def test_not_regular_files_do_not_block(tmp_path):

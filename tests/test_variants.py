@@ -28,7 +28,7 @@ def test_every_default_variant_is_in_range_on_its_steps_and_under_damped():
     for i in IDS:
         p = draw(1, i, CONFIG)
         assert problems(p, CONFIG) == [], (i, p, problems(p, CONFIG))
-        assert model.regime(p.m, p.c, p.k) == model.UNDER
+        assert model.regime(p.m, p.c, p.k) is model.Regime.UNDER
         for name, step in (("m", 0.1), ("k", 1), ("u0", 0.1), ("v0", 0.1), ("c", 0.1)):
             x = getattr(p, name) / step
             assert abs(x - round(x)) < 1e-9 and len(repr(getattr(p, name))) <= 6, (name, p)

@@ -36,7 +36,7 @@ from xlbuild.build.vba import build_vba_project, compress
 from xlbuild.build.workbook import animation_macro, build
 from xlbuild.core.layout import SHEETS
 
-UNO_HELPER = Path(__file__).resolve().parent / "uno_run_macro.py"
+UNO_HELPER = Path(__file__).resolve().parent / "support" / "uno_run_macro.py"
 SYSTEM_PYTHON = "/usr/bin/python3"
 MACRO_URL = ("vnd.sun.star.script:VBAProject.Animation.Animate"
              "?language=Basic&location=document")

@@ -39,6 +39,7 @@ class _Parser(argparse.ArgumentParser):
         self.options: set[str] = set()  # every option string ('-o', '--output', '--help', …)
         self.valued: set[str] = set()  # those that take a value
         self.commands: set[str] = set()  # the subcommands' names
+        self.given: list[str] = []  # the arguments as parsed
         super().__init__(*args, allow_abbrev=False, **kwargs)  # '--tim 1' is a typo, not --time-scale
 
     def add_argument(self, *args, **kwargs):
@@ -49,8 +50,8 @@ class _Parser(argparse.ArgumentParser):
         return action
 
     def parse_known_args(self, args=None, namespace=None):
-        return super().parse_known_args(self._joined(sys.argv[1:] if args is None else list(args)),
-                                        namespace)
+        self.given = self._joined(sys.argv[1:] if args is None else list(args))
+        return super().parse_known_args(self.given, namespace)
 
     def _joined(self, argv: list[str]) -> list[str]:
         """'--u0 -1e-3' -> '--u0=-1e-3': argparse would take '-1e-3' or '-inf' for an option. A
@@ -69,9 +70,21 @@ class _Parser(argparse.ArgumentParser):
                 i += 1
         return out
 
+    def _unknown(self) -> list[str]:
+        """What was given from the first word that is neither an option nor an option's value."""
+        i = 0
+        while i < len(self.given):
+            word = self.given[i]
+            if not word.startswith("-") or word.split("=")[0] not in self.options:
+                return self.given[i:]
+            i += 2 if word in self.valued else 1
+        return []
+
     def error(self, message: str) -> None:
         """One line, not argparse's usage and message: control characters escaped, and every
         word it echoes (an unrecognized argument, say) cut to 40 characters."""
+        if self.commands and message.startswith("argument {") and "invalid choice" in message:
+            message = f"unrecognized arguments: {' '.join(self._unknown())}"  # not a subcommand
         message = "".join(c if c.isprintable() else repr(c)[1:-1] for c in message)
         message = " ".join(cut(word) for word in message.split(" "))
         self.exit(EXIT_USAGE, f"xlbuild: error: {message}\n")

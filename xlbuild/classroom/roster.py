@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..core.errors import RosterError
-from ..core.strangers import printable
+from ..core.strangers import SHOWN, printable
 
 MAX_BYTES = 10_000_000  # a roster of 300 students is ~30 kB; refuse anything absurd
 MAX_ID = 100  # characters: an id goes into file names and document properties whole
@@ -84,7 +84,7 @@ def parse(text: str, source: str = "roster") -> Roster:
     kind = next((k for k, need in KINDS if all(n in folded for n in need)), None)
     if kind is None:
         raise RosterError(f"{source} row 1: no id column: a roster needs 'id' (or Moodle's "
-                          f"'ID number', Canvas's 'ID'); the header is {printable(','.join(header))!r}")
+                          f"'ID number', Canvas's 'ID'); the header is {printable(','.join(header), SHOWN)!r}")
     col = {h: i for i, h in reversed(list(enumerate(folded)))}  # the first of a repeated name
     students, seen, ids = [], {}, set()
     for n, row in enumerate(rows[1:], start=2):
@@ -98,13 +98,13 @@ def parse(text: str, source: str = "roster") -> Roster:
         if not student.id:
             raise RosterError(f"{source} row {n}: empty id ({_id_column(kind)})")
         if len(student.id) > MAX_ID:
-            raise RosterError(f"{source} row {n}: id {printable(student.id)!r} is longer than {MAX_ID} "
+            raise RosterError(f"{source} row {n}: id {printable(student.id, SHOWN)!r} is longer than {MAX_ID} "
                               "characters")
         if not student.id.isprintable():
-            raise RosterError(f"{source} row {n}: id {printable(student.id)!r} holds a control character")
+            raise RosterError(f"{source} row {n}: id {printable(student.id, SHOWN)!r} holds a control character")
         folded = student.id.casefold()
         if folded in seen:
-            raise RosterError(f"{source} row {n}: id {printable(student.id)!r} is on row {seen[folded]} too"
+            raise RosterError(f"{source} row {n}: id {printable(student.id, SHOWN)!r} is on row {seen[folded]} too"
                               + ("" if student.id in ids else " (ids differ only in case: on Windows "
                                  "and macOS their files would be one)"))
         seen[folded], ids = n, ids | {student.id}

@@ -19,11 +19,14 @@ import unicodedata
 # -- messages ---------------------------------------------------------------------------------
 
 
+SHOWN = 40  # characters of a stranger's id or name that a message echoes
+
+
 def printable(text: object, limit: int | None = None) -> str:
     """`text` on one line: every tab or line break a space, every other character that is not
     printable (an escape, a bell, a right-to-left override, a lone surrogate) a '?', so that
     nothing reaches a terminal raw and a hidden character still shows; at most `limit`
-    characters, '…' marking a cut."""
+    characters (SHOWN for an id or a name in a message), '…' marking a cut."""
     line = "".join(c if c.isprintable() else " " if c.isspace() else "?" for c in str(text))
     return line if limit is None or len(line) <= limit else line[:limit - 1] + "…"
 

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from ..classroom.manifest import Entry
 from ..classroom.roster import Student
-from ..core.strangers import printable
+from ..core.strangers import SHOWN, printable
 from ..core.tasks import TASKS, Task, named
 from . import gate, office
 from .expected import area, formula_area
@@ -27,11 +27,11 @@ def identify(packages: list[gate.Package], manifest: tuple[Entry, ...] | None) -
         sid = pkg.properties.get("xlbuild.student_id", "").strip()
         named = by_file.get(pkg.path.name.casefold())
         if sid and named and named.id != sid:
-            flags.append(Said("other_file", named=printable(named.id), student=printable(sid)))
+            flags.append(Said("other_file", named=printable(named.id, SHOWN), student=printable(sid, SHOWN)))
         if not sid and named:
             sid = named.id
         if sid and manifest is not None and sid not in by_id:
-            flags.append(Said("not_in_manifest", student=printable(sid)))
+            flags.append(Said("not_in_manifest", student=printable(sid, SHOWN)))
         entry = by_id.get(sid)
         name = entry.name if entry and entry.name else pkg.properties.get("xlbuild.student_name", "")
         student = Student(sid, name, entry.email if entry else "", columns=dict(entry.columns) if entry else {}) \
@@ -50,7 +50,7 @@ def _flag_twice(out: dict[Path, tuple[Student | None, list[str]]]) -> None:
     for paths in seen.values():
         for path in paths if len(paths) > 1 else ():
             others = ", ".join(p.name for p in paths if p != path)
-            out[path][1].append(Said("twice", others=printable(others)))
+            out[path][1].append(Said("twice", others=printable(others, SHOWN)))
 
 
 def assigned(student: Student | None, manifest: tuple[Entry, ...] | None) -> tuple[Task, ...]:

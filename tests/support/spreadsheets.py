@@ -41,7 +41,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from urllib.parse import unquote
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 RENDER_DIR = REPO / "build" / "renders"
 """Rendered pages are written here (kept after the run, for a human to look at)."""
 RENDER_DIR.mkdir(parents=True, exist_ok=True)
