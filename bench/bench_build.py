@@ -12,7 +12,7 @@ Prints, as medians of several runs:
 Where the time goes (default workbook, 2 cores, a quiet run; a process past its first two or
 three workbooks, ~150-165 ms each): imports ~160 ms once (NumPy ~50, XlsxWriter ~30); building
 the cells ~15 ms; XlsxWriter taking the cells ~20 ms (was ~90: its per-formula regex checks,
-which workbook._Worksheet now does once per formula text and process), writing the sheets' XML
+which writer.Worksheet now does once per formula text and process), writing the sheets' XML
 ~35 ms, the charts' XML with their cached points ~32 ms, zipping ~22 ms; the scroll bars ~30 ms
 (was ~40: untouched parts are copied raw; left are deflating the two changed sheets, ~1 MB,
 ~15 ms, and the sheet-XML edits ~15 ms). A process's first workbook is ~100 ms slower (the
@@ -32,7 +32,7 @@ import time
 
 import xlsxwriter
 
-from xlbuild.build import workbook
+from xlbuild.build import styles, workbook
 from xlbuild.core.params import Params
 
 
@@ -53,7 +53,7 @@ def floor_writer(sheets):
 
     def run():
         wb = xlsxwriter.Workbook(io.BytesIO(), {"in_memory": True})
-        fmts = {k: wb.add_format(v) for k, v in workbook.STYLES.items()}
+        fmts = {k: wb.add_format(v) for k, v in styles.STYLES.items()}
         for name, rows, arrays in cells:
             ws = wb.add_worksheet(name)
             for block in arrays:

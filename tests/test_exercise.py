@@ -321,7 +321,8 @@ def test_exercise_macro_moves_the_time_and_holds_no_formula(tmp_path):
     refs = [f"{MS.name}!{helper}", f"{MS.name}!{MS.cells['time']}",
             f"{MS.name}!{TAB.cell('t', TAB.rows - 1)}"]
     url = "vnd.sun.star.script:VBAProject.Animation.Animate?language=Basic&location=document"
-    out = subprocess.run([uno_python(), str(Path(__file__).parent / "support" / "uno_run_macro.py"), str(path), url,
+    helper = Path(__file__).parent / "support" / "uno_run_macro.py"
+    out = subprocess.run([uno_python(), str(helper), str(path), url,
                           str(tmp_path / "profile"), json.dumps(refs)], capture_output=True, text=True,
                          timeout=300)
     assert out.returncode == 0, out.stderr[-3000:]

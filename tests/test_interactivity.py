@@ -39,7 +39,7 @@ from spreadsheets import (
 )
 from workbooks import table_span
 
-from xlbuild.build import workbook
+from xlbuild.build import macros, workbook, writer
 from xlbuild.core import model
 from xlbuild.core.address import col_index, rc
 from xlbuild.core.layout import SHEETS
@@ -204,7 +204,7 @@ def books(tmp_path_factory):
     xlsm = workbook.save(Params(), tmp / "lesson.xlsm")
     bare = tmp / "lesson-no-bars.xlsx"
     with open(bare, "wb") as f:  # the same workbook without its scroll bars
-        workbook.write(sheets, f)
+        writer.write(sheets, f)
     bars = {sheet.name: list(sheet.scroll_bars) for sheet in sheets}
     return {"dir": tmp, "sheets": sheets, "xlsx": xlsx, "xlsm": xlsm, "bare": bare, "bars": bars}
 
@@ -522,7 +522,7 @@ def test_oletools_recovers_the_animation_module_exactly(books):
         found = {stream: code for _, stream, _, code in parser.extract_all_macros()}
     finally:
         parser.close()
-    source = workbook.animation_macro(books["sheets"]).replace("\r\n", "\n")
+    source = macros.animation_macro(books["sheets"]).replace("\r\n", "\n")
     if not source.endswith("\n"):
         source += "\n"
     assert found["VBA/Animation"] == 'Attribute VB_Name = "Animation"\r\n' + \
@@ -543,7 +543,7 @@ def test_libreoffice_imports_the_project_and_binds_the_button(books, lo):
     assert {"Animation", "ThisWorkbook", "Sheet1", "Sheet2"} <= set(modules)
     text = modules["Animation"]
     assert "Option VBASupport 1" in text
-    assert workbook.animation_macro(books["sheets"]).replace("\r\n", "\n").strip() in \
+    assert macros.animation_macro(books["sheets"]).replace("\r\n", "\n").strip() in \
         text.replace("\r\n", "\n")
     events = ok(lo, "m.events")
     buttons = [e for e in events if e[2] == "Animation"]

@@ -272,7 +272,8 @@ def test_short_table_macro_runs_to_its_last_row(changed, tmp_path):
     path = changed["short"][1]["figure3.xlsm"][0]
     ms, ts = (f"{MS.name}!", f"{TS.name}!")
     refs = [ms + "B13:D313", ms + "F13:F314", ms + "H13:I313", ts + "A13:C313", ts + "E13:G313", ms + "C9"]
-    run = subprocess.run([uno_python(), str(ROOT / "tests" / "support" / "uno_run_macro.py"), str(path), MACRO,
+    helper = ROOT / "tests" / "support" / "uno_run_macro.py"
+    run = subprocess.run([uno_python(), str(helper), str(path), MACRO,
                           str(tmp_path / "profile"), json.dumps(refs)],
                          capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stderr[-3000:]

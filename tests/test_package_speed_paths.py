@@ -1,6 +1,6 @@
 """The packaging fast paths give the bytes the slow ones gave.
 
-controls.add_controls copies untouched zip entries raw (controls._write_zip); workbook._Worksheet
+controls.add_controls copies untouched zip entries raw (controls._write_zip); writer.Worksheet
 remembers XlsxWriter's stored text of plain formulas. Both must be invisible in the output.
 """
 
@@ -13,7 +13,7 @@ import pytest
 import xlsxwriter
 import xlsxwriter.worksheet
 
-from xlbuild.build import controls, workbook
+from xlbuild.build import controls, writer
 from xlbuild.build.controls import ScrollBar, add_controls
 
 BAR = ScrollBar("Sheet1", "D4:G4", "T4", max=200, value=51, name="Mass")
@@ -108,8 +108,8 @@ def sheet_xml(cls, future: bool) -> bytes:
         return z.read("xl/worksheets/sheet1.xml")
 
 
-class _Numbers(workbook._Worksheet):
-    """workbook._Worksheet without its formula memo (XlsxWriter's own _write_formula)."""
+class _Numbers(writer.Worksheet):
+    """writer.Worksheet without its formula memo (XlsxWriter's own _write_formula)."""
 
     _write_formula = xlsxwriter.worksheet.Worksheet._write_formula
 
@@ -117,9 +117,9 @@ class _Numbers(workbook._Worksheet):
 @pytest.mark.parametrize("future", [False, True])
 def test_formula_memo_writes_xlsxwriters_text(future):
     plain = sheet_xml(_Numbers, future)
-    assert sheet_xml(workbook._Worksheet, future) == plain
-    assert sheet_xml(workbook._Worksheet, future) == plain  # now from the memo
-    stored = workbook._Worksheet._stored
+    assert sheet_xml(writer.Worksheet, future) == plain
+    assert sheet_xml(writer.Worksheet, future) == plain  # now from the memo
+    stored = writer.Worksheet._stored
     assert ("=STDEV.S(A1:A3)", future) in stored
     assert not any(f in ("=UNIQUE(A1:A3)", "=SUM(A1:.A10)", "{=SUM(A1:A2*B1:B2)}")
                    for f, _ in stored)  # dynamic-array and {...} formulas: XlsxWriter's each time

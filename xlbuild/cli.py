@@ -201,7 +201,8 @@ def _alone(args) -> None:
     from .build.request import AXES
 
     if args.run is not build_main:
-        given = [n for n in (*SPECS, *(f"{a}_axis" for a, _, _ in AXES)) if getattr(args, n, None) is not None]
+        names = (*SPECS, *(f"{a}_axis" for a, _, _ in AXES))
+        given = [n for n in names if getattr(args, n, None) is not None]
         if given:
             raise ParameterError(f"--{given[0].replace('_', '-')} is an option of the workbook, not "
                                  "of a subcommand: give it without one")
@@ -388,13 +389,15 @@ def _check_request(args):
         raise ParameterError(f"--format must be one of {', '.join(FORMATS)}; got {shown(args.format)}")
     timeout = number(args.timeout)
     if timeout is None or not 1 <= timeout <= 3600:
-        raise ParameterError(f"--timeout must be a number of seconds from 1 to 3600; got {shown(args.timeout)}")
+        raise ParameterError("--timeout must be a number of seconds from 1 to 3600; "
+                             f"got {shown(args.timeout)}")
     missing = [path for path in args.paths if not os.path.exists(path)]
     if missing:
         raise ParameterError(f"PATH: no such file or folder: {shown(missing[0])}")
     entries = manifest.read(args.manifest) if args.manifest else None
     if not args.assignment.strip() or not args.assignment.isprintable():
-        raise ParameterError(f"--assignment must be a name of printable characters; got {shown(args.assignment)}")
+        raise ParameterError("--assignment must be a name of printable characters; "
+                             f"got {shown(args.assignment)}")
     for option, target in (("--grades", args.grades), ("--json", args.json)):
         if target and not os.path.isdir(os.path.dirname(os.path.abspath(target))):
             raise ParameterError(f"{option}: cannot write {shown(target)}: its folder does not exist")

@@ -7,32 +7,20 @@ templates/lang/<code>.toml's [tasks]; the checks are sheets/tasks.py's.
 """
 from __future__ import annotations
 
-from ..core.layout import SHEETS
 from ..core.params import Params
 from ..core.tasks import TASKS, Task, empty_cells
-from ..core.templates import TEMPLATES
 from ..core.texts import EN, Texts
 from . import charts, workbook
+from .macros import exercise_macro
 from .sheets import Sheet, mass_spring, numerics, time_state
 from .sheets import tasks as tasks_sheet
-
-MACRO = TEMPLATES / "vba" / "ExerciseAnimation.bas"
 
 
 def package(sheets: list[Sheet], macros: bool = False, identity: workbook.Identity | None = None) -> bytes:
     """The exercise's .xlsx bytes (.xlsm with `macros`: its Animate moves the t scroll bar,
     so the students' own formulas animate; nothing is overwritten, so nothing is reset);
     `identity` marks a class set's file with its student."""
-    return workbook.package(sheets, macros, macro(sheets) if macros else None, identity)
-
-
-def macro(sheets: list[Sheet]) -> str:
-    """templates/vba/ExerciseAnimation.bas for the built sheets: the t bar's cell and range."""
-    ms = sheets[0]
-    anchor = SHEETS["mass_spring"].scroll_bars["time"]
-    bar = next(b for b in ms.scroll_bars if b.anchor == anchor)
-    text = MACRO.read_text(encoding="cp1252")
-    return text.format_map({"ms": ms.name, "helper": bar.link, "last": bar.max})
+    return workbook.package(sheets, macros, exercise_macro(sheets) if macros else None, identity)
 
 
 def build(params: Params | None = None, tasks: tuple[Task, ...] = TASKS,

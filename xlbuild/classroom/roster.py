@@ -9,13 +9,11 @@ A roster is a stranger's file: anything wrong is one RosterError naming the row.
 """
 from __future__ import annotations
 
-import csv
-import io
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..core.errors import RosterError
-from ..core.strangers import SHOWN, printable
+from ..core.strangers import SHOWN, csv_rows, printable
 
 MAX_BYTES = 10_000_000  # a roster of 300 students is ~30 kB; refuse anything absurd
 MAX_ID = 100  # characters: an id goes into file names and document properties whole
@@ -76,17 +74,15 @@ def parse(text: str, source: str = "roster") -> Roster:
     lines = text.splitlines()
     if not lines or not lines[0].strip():
         raise RosterError(f"{source}: empty roster: the first row must be the header")
-    first = lines[0]
-    delimiter = ";" if first.count(";") > first.count(",") else ","
-    rows = list(csv.reader(io.StringIO(text, newline=""), delimiter=delimiter))
+    rows = csv_rows(text)
     header = tuple(h.strip() for h in rows[0])
     folded = [h.casefold() for h in header]
     kind = next((k for k, need in KINDS if all(n in folded for n in need)), None)
     if kind is None:
-        raise RosterError(f"{source} row 1: no id column: a roster needs 'id' (or Moodle's "
-                          f"'ID number', Canvas's 'ID'); the header is {printable(','.join(header), SHOWN)!r}")
+        raise RosterError(f"{source} row 1: no id column: a roster needs 'id' (or Moodle's 'ID number', "
+                          f"Canvas's 'ID'); the header is {printable(','.join(header), SHOWN)!r}")
     col = {h: i for i, h in reversed(list(enumerate(folded)))}  # the first of a repeated name
-    students, seen, ids = [], {}, set()
+    students, seen = [], {}
     for n, row in enumerate(rows[1:], start=2):
         values = [v.strip() for v in row] + [""] * (len(header) - len(row))
         if not any(values):
@@ -95,23 +91,29 @@ def parse(text: str, source: str = "roster") -> Roster:
         if kind == "canvas" and get("student").casefold().startswith(CANVAS_SKIP):
             continue
         student = _student(kind, get, n, dict(zip(header, values)))
-        if not student.id:
-            raise RosterError(f"{source} row {n}: empty id ({_id_column(kind)})")
-        if len(student.id) > MAX_ID:
-            raise RosterError(f"{source} row {n}: id {printable(student.id, SHOWN)!r} is longer than {MAX_ID} "
-                              "characters")
-        if not student.id.isprintable():
-            raise RosterError(f"{source} row {n}: id {printable(student.id, SHOWN)!r} holds a control character")
-        folded = student.id.casefold()
-        if folded in seen:
-            raise RosterError(f"{source} row {n}: id {printable(student.id, SHOWN)!r} is on row {seen[folded]} too"
-                              + ("" if student.id in ids else " (ids differ only in case: on Windows "
-                                 "and macOS their files would be one)"))
-        seen[folded], ids = n, ids | {student.id}
+        _check_id(student, kind, f"{source} row {n}", seen)
         students.append(student)
     if not students:
         raise RosterError(f"{source}: no student in the roster (only its header)")
     return Roster(kind, header, tuple(students))
+
+
+def _check_id(student: Student, kind: str, where: str, seen: dict[str, Student]) -> None:
+    """Refuse an id that is empty, too long, holds a control character or is another row's,
+    even in another case (on Windows and macOS their files would be one); `seen` by casefold."""
+    sid, shown = student.id, printable(student.id, SHOWN)
+    if not sid:
+        raise RosterError(f"{where}: empty id ({_id_column(kind)})")
+    if len(sid) > MAX_ID:
+        raise RosterError(f"{where}: id {shown!r} is longer than {MAX_ID} characters")
+    if not sid.isprintable():
+        raise RosterError(f"{where}: id {shown!r} holds a control character")
+    other = seen.get(sid.casefold())
+    if other is not None:
+        case = "" if other.id == sid else \
+            " (ids differ only in case: on Windows and macOS their files would be one)"
+        raise RosterError(f"{where}: id {shown!r} is on row {other.row} too{case}")
+    seen[sid.casefold()] = student
 
 
 def _student(kind: str, get, row: int, columns: dict[str, str]) -> Student:

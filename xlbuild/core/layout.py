@@ -51,7 +51,7 @@ class SheetLayout:
     scroll_bars: dict[str, str]  # name of the driven cell -> the range the bar covers
     print_area: str
     column_widths: dict[str, float]
-    label_styles: dict[str, str]  # label cell -> a workbook.STYLES key, where not "label"
+    label_styles: dict[str, str]  # label cell -> a styles.STYLES key, where not "label"
 
     def ref(self, name: str) -> str:
         """Absolute address of a named cell, as formulas quote it: '$C$4'."""

@@ -34,8 +34,8 @@ def identify(packages: list[gate.Package], manifest: tuple[Entry, ...] | None) -
             flags.append(Said("not_in_manifest", student=printable(sid, SHOWN)))
         entry = by_id.get(sid)
         name = entry.name if entry and entry.name else pkg.properties.get("xlbuild.student_name", "")
-        student = Student(sid, name, entry.email if entry else "", columns=dict(entry.columns) if entry else {}) \
-            if sid else None
+        columns = dict(entry.columns) if entry else {}
+        student = Student(sid, name, entry.email if entry else "", columns=columns) if sid else None
         out[pkg.path] = (student, flags)
     _flag_twice(out)
     return {path: (student, tuple(flags)) for path, (student, flags) in out.items()}

@@ -19,7 +19,7 @@ class Cell:
     col: int
     content: float | str | None
     value: float | str | None = None  # the cached result of a formula
-    style: str | None = None  # a key of workbook.STYLES
+    style: str | None = None  # a key of styles.STYLES
 
     @property
     def is_formula(self) -> bool:

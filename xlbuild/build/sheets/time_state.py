@@ -71,7 +71,7 @@ class ArrayFormula:
     first: str
     formula: str  # '{=MMULT(…)}', braces included, as XlsxWriter's write_array_formula takes it
     values: np.ndarray  # 2-D: the cached value of each cell of the block
-    style: str  # a key of workbook.STYLES
+    style: str  # a key of styles.STYLES
 
     @property
     def span(self) -> str:
