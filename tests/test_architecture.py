@@ -117,7 +117,8 @@ def test_the_checker_finds_an_upward_import_and_a_cycle(tmp_path):
     (root / "build" / "a.py").write_text("from . import b\n")
     (root / "build" / "b.py").write_text("from .a import x\n")
     graph = parent_packages(tree(root))
-    assert upward(graph) == ["xlbuild.core.model -> xlbuild.grading", "xlbuild.core.model -> xlbuild.grading.judge"]
+    assert upward(graph) == ["xlbuild.core.model -> xlbuild.grading",
+                             "xlbuild.core.model -> xlbuild.grading.judge"]
     assert sorted(map(tuple, cycles(graph))) == [("xlbuild.build.a", "xlbuild.build.b", "xlbuild.build.a"),
                                                   ("xlbuild.core.model", "xlbuild.grading.judge",
                                                    "xlbuild.core.model")]
