@@ -1,4 +1,4 @@
-"""Class sets (issue 13): one workbook per student of a roster, with the student's own
+"""Class sets: one workbook per student of a roster, with the student's own
 parameters, a manifest and a key.
 
 Each student's workbook depends on (seed, config, the student's id and name, the workbook kind)

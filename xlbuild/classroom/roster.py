@@ -1,4 +1,4 @@
-"""Rosters as teachers have them, recognised from the header (issue 13): a plain CSV
+"""Rosters as teachers have them, recognised from the header: a plain CSV
 (`id,name,email`; nbgrader's `id,first_name,last_name,email`), Moodle's grade export
 (`First name`, `Surname` or `Last name`, `ID number`, `Email address`) and Canvas's gradebook
 export (`Student`, `ID`, `SIS User ID`, `SIS Login ID`, `Section`; its `Points Possible` row

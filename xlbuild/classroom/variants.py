@@ -1,4 +1,4 @@
-"""Each student's parameters for a class set (issue 13, item 3): drawn from (seed, student id)
+"""Each student's parameters for a class set: drawn from (seed, student id)
 alone, so adding or removing a student changes nobody else's; inside the ranges and the regime
 of a config (templates/class.toml by default), rounded to steps a student can type; a roster's
 own m, c, k, u0, v0 or dt columns override them. Every variant is checked before it is used.

@@ -1,4 +1,4 @@
-"""LibreOffice as the checker's calculator (issue 14): one headless soffice serves a whole
+"""LibreOffice as the checker's calculator: one headless soffice serves a whole
 batch of returned workbooks, through xlbuild/office_worker.py under the Python that has `uno`.
 
 The profile is private and fresh for each batch, with macros disabled and links never updated;

@@ -1,4 +1,4 @@
-"""The LibreOffice side of `xlbuild check` (issue 14): run by the Python that has `uno`
+"""The LibreOffice side of `xlbuild check`: run by the Python that has `uno`
 (Debian's python3-uno) as `python3 office_worker.py PROFILE_DIR`, never imported by xlbuild.
 
 It starts one headless soffice with the private profile PROFILE_DIR (macros disabled, links

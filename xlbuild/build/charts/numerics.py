@@ -1,4 +1,4 @@
-"""Sheet 3 charts (issue 15): u(t) of the three methods over the exact curve, and their energies.
+"""Sheet 3 charts: u(t) of the three methods over the exact curve, and their energies.
 
 The exact curve is sheet 1's blue, wide and half transparent, so each method shows where it
 leaves it; RK4 is dashed, as it stays on the exact curve. The u axis is sheet 1's (a method that grows

@@ -1,4 +1,4 @@
-"""Sheet 3, Numerics (beyond the paper, issue 15): the equation of motion m·u″ + c·u′ + k·u = 0
+"""Sheet 3, Numerics (beyond the paper): the equation of motion m·u″ + c·u′ + k·u = 0
 marched row by row by explicit Euler, Euler–Cromer and classical RK4, beside MassSpring's exact
 u, each with its error and its energy, and the Δt scroll bar that sets Δt for every sheet.
 
