@@ -36,7 +36,7 @@ def returned(folder: Path, size: int) -> tuple[Path, Path]:
     back = folder / "back"
     back.mkdir()
     mistakes = [edit for edit, _ in MISTAKES.values()]
-    for i, row in enumerate(manifest.read(folder / "set" / "manifest.csv")):
+    for i, row in enumerate(e.columns for e in manifest.read(folder / "set" / "manifest.csv")):
         p = Params(**{n: float(row[n]) for n in ("m", "c", "k", "u0", "v0", "dt")})
         fin = write(folder / f"fin{i}.xlsx", workbook.build(p))
         edit = mistakes[i // 3 % len(mistakes)] if i % 3 == 2 else None
