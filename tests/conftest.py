@@ -11,7 +11,7 @@ from workbooks import build
 SLOWEST_FIRST = ("test_sweep.py", "test_formulas_engine.py", "test_interactivity.py",
                  "test_exercise.py", "test_check.py", "test_lang.py", "test_openxml_audit.py",
                  "test_real_programs.py",
-                 "test_time_state.py", "test_paper_figures.py", "test_classset.py", "test_untrusted.py")
+                 "test_time_state.py", "test_paper_figures.py", "test_classset.py", "test_gate.py")
 
 
 def pytest_collection_modifyitems(items) -> None:

@@ -41,7 +41,7 @@ from pathlib import Path
 from urllib.parse import unquote
 from xml.parsers import expat
 
-from ..core.layout import SHEETS
+from ...core.layout import SHEETS
 
 MAX_FILE_BYTES = 20_000_000  # a returned file (xlbuild's workbooks are ~130-530 kB)
 MAX_ENTRIES = 2000  # zip entries (ours: ~42; an .ods from LibreOffice: ~43)
