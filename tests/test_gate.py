@@ -1,6 +1,6 @@
-"""The gate for returned workbooks (xlbuild/untrusted.py, issue 14): every hostile file of
-tests/hostile.py refused with its one-line reason, quickly and in little memory; real xlbuild
-files (and an .ods LibreOffice saved from one) accepted with their sheets, kind and the
+"""The gate for returned workbooks (xlbuild/grading/gate/): every hostile file of
+tests/support/hostile.py refused with its one-line reason, quickly and in little memory; real
+xlbuild files (and an .ods LibreOffice saved from one) accepted with their sheets, kind and the
 student's identity; find() over a folder of mixed files."""
 from __future__ import annotations
 
@@ -24,7 +24,9 @@ import pytest
 
 from xlbuild.core.layout import SHEETS
 from xlbuild.grading import gate
-from xlbuild.grading.gate import Package, Refused, find, inspect
+from xlbuild.grading.gate import Package, Refused, book, find, inspect
+from xlbuild.grading.gate import ole as gate_ole
+from xlbuild.grading.gate.reasons import Refusal
 
 MS, TS, NU = (SHEETS[k].name for k in ("mass_spring", "time_state", "numerics"))
 BOOK = (MS, TS, NU)  # the sheets of an xlbuild workbook, in order
@@ -37,8 +39,8 @@ FAST_S = 3.0  # each inspect, hostile or not: ~0.3 s alone; a hang guard with ro
 
 @pytest.fixture(scope="module")
 def corpus(tmp_path_factory) -> dict[str, Path]:
-    """Every file of tests/hostile.py, written once: LibreOffice's (the .ods, the encrypted
-    files) in threads while Python writes the rest."""
+    """Every file of tests/support/hostile.py, written once: LibreOffice's (the .ods, the
+    encrypted files) in threads while Python writes the rest."""
     d = tmp_path_factory.mktemp("corpus")
     outside = tmp_path_factory.mktemp("outside")
     secret = outside / "secret.txt"
@@ -334,7 +336,7 @@ def test_password_protected_files_are_what_they_say(corpus):
             assert ole.exists("EncryptionInfo") and ole.exists("EncryptedPackage")
     manifest = zipfile.ZipFile(corpus["encrypted_ods"]).read("META-INF/manifest.xml")
     assert b"manifest:encryption-data" in manifest
-    assert gate._ole_names(corpus["old_xls"].read_bytes()) >= {"Workbook"}
+    assert gate_ole.names(corpus["old_xls"].read_bytes()) >= {"Workbook"}
 
 
 def test_a_declaration_across_a_chunk_boundary_is_found(tmp_path):
@@ -381,10 +383,10 @@ def test_only_libreoffices_own_library_doctype_is_allowed(corpus, tmp_path):
 ])
 def test_formulas_that_reach_out(formula, refused):
     if refused is None:
-        gate._check_formula(formula, MS)
+        book.check_formula(formula, MS)
     else:
-        with pytest.raises(gate._Refuse, match=refused):
-            gate._check_formula(formula, MS)
+        with pytest.raises(Refusal, match=refused):
+            book.check_formula(formula, MS)
 
 
 def test_messages_echo_little_and_only_printable(corpus):

@@ -1,4 +1,4 @@
-"""Hostile returned files for `xlbuild check` (issue 14), and the valid files they are made from.
+"""Hostile returned files for `xlbuild check`, and the valid files they are made from.
 
 Each writer puts one file into `folder` and returns its path. The valid ones are real xlbuild
 output (and an .ods LibreOffice saved from one); every hostile one is a real workbook with one
