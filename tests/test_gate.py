@@ -247,6 +247,38 @@ def test_hostile_file_refused_with_its_reason(corpus, key):
     assert got.reason.isprintable() and len(got.reason) <= 120, got.reason
 
 
+BROKEN_ZIPS = {  # hostile.broken_zip's case -> the start of its reason
+    "case_duplicate": "damaged: two zip entries named XL/WORKBOOK.XML",
+    "names_disagree": "damaged: a zip entry's names disagree",
+    "headers_disagree": f"damaged: the headers of {hostile.SHEET1} disagree",
+    "overlapping": "damaged: overlapping zip entries",
+    "overlaps_directory": "damaged: zip entries overlap its directory",
+    "long": f"too large: {hostile.SHEET1} inflates beyond its declared ",
+    "short": f"damaged: {hostile.SHEET1} is not the size it declares",
+    "crc": f"damaged: {hostile.SHEET1} fails its CRC check",
+    "not_deflated": f"damaged: {hostile.SHEET1} is not deflated data",
+    "miscounted": "damaged: a broken zip directory",
+    "gap": "damaged: a broken zip directory",
+    "split": "damaged: a split zip",
+    "no_zip64": "damaged: truncated zip (no zip64 directory)",
+    "encrypted": "password-protected (encrypted zip entries)",
+    "not_utf8": "damaged: an entry name that is not UTF-8",
+    "method": f"damaged: unsupported compression (method 12) in {hostile.SHEET1}",
+    "impossible": f"damaged: impossible sizes declared for {hostile.SHEET1}",
+    "ratio": "too large: ",
+}
+
+
+@pytest.mark.parametrize("case", hostile.BROKEN_ZIPS)
+def test_broken_zips_are_refused_with_their_reason(case, tmp_path):
+    """Each way a zip can lie that zipfile lets through (a name twice, headers that disagree,
+    entries that overlap, sizes that lie, a directory miscounted or out of place), and each
+    fault zipfile meets while reading, is refused with its own reason."""
+    got = timed(hostile.broken_zip(tmp_path, case))
+    assert isinstance(got, Refused) and got.reason.startswith(BROKEN_ZIPS[case]), got
+    assert case != "ratio" or got.reason.endswith("times (limit 200; a zip bomb?)"), got
+
+
 def test_hostile_files_are_real_workbooks_but_for_one_thing(corpus):
     """Each file refused for XML, links, rows or names is xlbuild's workbook with one change:
     the same workbook unchanged passes (test_xlbuild_files_pass), and here each change is

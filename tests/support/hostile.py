@@ -527,6 +527,102 @@ def zip64(folder: Path, name: str = "zip64.xlsx") -> Path:
     return _write(folder / name, data[:offset] + directory + tail)
 
 
+# the fields a byte-level change rewrites: offset in the local header, in the central record, format
+_FIELDS = {"flags": (6, 8, "<H"), "method": (8, 10, "<H"), "crc": (14, 16, "<L"), "csize": (18, 20, "<L"),
+           "usize": (22, 24, "<L")}
+BROKEN_ZIPS = ("case_duplicate", "names_disagree", "headers_disagree", "overlapping", "overlaps_directory",
+               "long", "short", "crc", "not_deflated", "miscounted", "gap", "split", "no_zip64", "encrypted",
+               "not_utf8", "method", "impossible", "ratio")
+
+
+def broken_zip(folder: Path, case: str) -> Path:
+    """A real workbook whose zip is broken in one way, `case` of BROKEN_ZIPS, by changing its
+    bytes: an entry named again in other case; a local header naming sheet1.xml otherwise, or
+    giving it another CRC; the first entry's data running into the next, the last one's into the
+    directory; sheet1.xml declaring 100 bytes fewer or more than it inflates to, another CRC
+    (both headers), data that is not deflate; the end record counting an entry less, standing
+    4 bytes after the directory, on disk 1, or 0xFFFF entries without a zip64 record; sheet1.xml
+    flagged encrypted, named in bad UTF-8, compressed by method 12 (bzip2), stored with sizes
+    that differ; the smallest deflated entry declaring 1.5 MB (a ratio in the thousands)."""
+    if case == "case_duplicate":
+        entries = _entries(workbook_bytes())
+        entries["XL/WORKBOOK.XML"] = entries["xl/workbook.xml"]
+        return _write(folder / f"{case}.xlsx", _zip(entries))
+    data = bytearray(workbook_bytes())
+    with zipfile.ZipFile(io.BytesIO(bytes(data))) as z:
+        infos = sorted(z.infolist(), key=lambda i: i.header_offset)
+        central = _central_offsets(bytes(data), z.start_dir)
+        sheet = z.getinfo(SHEET1)
+    eocd = bytes(data).rindex(b"PK\x05\x06")
+
+    def both(info, field, value):
+        local, record, fmt = _FIELDS[field]
+        struct.pack_into(fmt, data, info.header_offset + local, value)
+        struct.pack_into(fmt, data, central[info.filename] + record, value)
+
+    def data_start(info):
+        nlen, xlen = struct.unpack_from("<HH", data, info.header_offset + 26)
+        return info.header_offset + 30 + nlen + xlen
+
+    if case == "names_disagree":
+        data[sheet.header_offset + 30 + len(SHEET1) - 5] ^= 0x20  # sheet1.xml -> sheet1.XML
+    elif case == "headers_disagree":
+        struct.pack_into("<L", data, sheet.header_offset + 14, sheet.CRC ^ 1)
+    elif case in ("overlapping", "overlaps_directory"):
+        info = infos[0] if case == "overlapping" else infos[-1]
+        end = infos[1].header_offset if case == "overlapping" else z.start_dir
+        csize = end - data_start(info) + 10
+        both(info, "csize", csize)
+        both(info, "usize", max(info.file_size, csize))
+    elif case in ("long", "short"):
+        both(sheet, "usize", sheet.file_size + (100 if case == "short" else -100))
+    elif case == "crc":
+        both(sheet, "crc", sheet.CRC ^ 1)
+    elif case == "not_deflated":
+        start = data_start(sheet)
+        data[start:start + 16] = b"\xff" * 16
+    elif case in ("miscounted", "no_zip64"):
+        count = len(infos) - 1 if case == "miscounted" else 0xFFFF
+        struct.pack_into("<HH", data, eocd + 8, count, count)
+    elif case == "gap":
+        data[eocd:eocd] = b"JUNK"
+    elif case == "split":
+        struct.pack_into("<H", data, eocd + 4, 1)
+    else:
+        _break_entry(data, case, sheet, infos, both, (sheet.header_offset + 30, central[SHEET1] + 46))
+    return _write(folder / f"{case}.xlsx", bytes(data))
+
+
+def _break_entry(data: bytearray, case: str, sheet: zipfile.ZipInfo, infos: list[zipfile.ZipInfo],
+                 both, names: tuple[int, int]) -> None:
+    """broken_zip's cases that change what the headers say of one entry (`names`: where its
+    name starts in its local header and in its central record)."""
+    if case == "encrypted":
+        both(sheet, "flags", sheet.flag_bits | 0x1)
+    elif case == "not_utf8":
+        both(sheet, "flags", sheet.flag_bits | 0x800)
+        for at in names:
+            data[at + len(SHEET1) - 5] = 0xFF  # sheet\xff.xml, in both headers
+    elif case == "method":
+        both(sheet, "method", 12)
+    elif case == "impossible":
+        both(sheet, "method", 0)
+    elif case == "ratio":
+        both(min((i for i in infos if i.compress_size), key=lambda i: i.compress_size), "usize", 1_500_000)
+    else:
+        raise ValueError(f"no broken zip {case!r}")
+
+
+def _central_offsets(data: bytes, start: int) -> dict[str, int]:
+    """Where each entry's central record starts, by name."""
+    out, pos = {}, start
+    while data[pos:pos + 4] == b"PK\x01\x02":
+        nlen, xlen, clen = struct.unpack_from("<3H", data, pos + 28)
+        out[data[pos + 46:pos + 46 + nlen].decode("cp437")] = pos
+        pos += 46 + nlen + xlen + clen
+    return out
+
+
 def renamed_sheet(folder: Path, name: str = "renamed_sheet.xlsx") -> Path:
     """A real workbook whose MassSpring sheet is called Sheet1."""
     from xlbuild.core.layout import SHEETS

@@ -1,12 +1,16 @@
-"""A returned file's zip container, read from its bytes by its central directory and checked
-before anything is inflated (entry count, names, sizes declared, local headers that agree and
-do not overlap). Every entry is then inflated in bounded chunks (its declared size and CRC
-enforced) and byte-scanned for markup declarations and for XML that is not UTF-8, since
-LibreOffice reads parts no inspector parses (a bomb or a DTD in a chart would reach it)."""
+"""A returned file's zip container, read by zipfile once a raw survey of the bytes has refused
+what zipfile lets through: a directory too big, miscounted or out of place, entries duplicated
+(in any case), overlapping, lying about their sizes or disagreeing with their local headers.
+Every entry is then inflated in bounded chunks (its declared size and CRC enforced) and
+byte-scanned for markup declarations and for XML that is not UTF-8, since LibreOffice reads
+parts no inspector parses (a bomb or a DTD in a chart would reach it)."""
 from __future__ import annotations
 
+import copy
+import io
 import re
 import struct
+import zipfile
 import zlib
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -19,167 +23,155 @@ _ZIP64_LOCATOR = struct.Struct("<4sLQL")
 _ZIP64_EOCD = struct.Struct("<4sQ2H2L4Q")
 _CENTRAL = struct.Struct("<4s6H3L5H2L")
 _LOCAL = struct.Struct("<4s5H3L2H")
+_ENCRYPTED, _DESCRIPTOR, _UTF8 = 0x1, 0x8, 0x800  # flag bits (_DESCRIPTOR: CRC and sizes follow the data)
+BROKEN = "damaged: a broken zip directory"
+NO_ZIP64 = "damaged: truncated zip (no zip64 directory)"
 
 
-@dataclass
-class _Entry:
-    name: str
-    method: int
-    crc: int
-    compressed: int
-    size: int
-    start: int  # where its data starts in the file
+@dataclass(frozen=True)
+class Directory:
+    """The central directory as the end records declare it."""
+
+    count: int  # entries
+    size: int  # bytes
+    offset: int  # where it starts
+
+
+def survey(data: bytes, limits: Limits) -> Directory:
+    """The central directory checked before zipfile reads it: on one disk, within the limits,
+    ending where the end records start (zipfile would shift every offset by a gap), and its
+    records, hopped over by their lengths, exactly as many as declared and filling it (zipfile
+    would read a short last name without a word)."""
+    d, end = _end_records(data)
+    if d.count > limits.entries:
+        raise Refusal(f"too large: {d.count} zip entries (limit {limits.entries})")
+    if d.size > limits.central_bytes:
+        raise Refusal(f"too large: a {size(d.size)} zip directory (limit {size(limits.central_bytes)})")
+    if d.offset + d.size > end:
+        raise Refusal("damaged: truncated zip (directory beyond the end)")
+    if d.offset + d.size != end:
+        raise Refusal(BROKEN)
+    pos, n = d.offset, 0
+    while pos < end:
+        if pos + _CENTRAL.size > end or data[pos:pos + 4] != b"PK\x01\x02":
+            raise Refusal(BROKEN)
+        nlen, xlen, clen = struct.unpack_from("<3H", data, pos + 28)
+        pos += _CENTRAL.size + nlen + xlen + clen
+        n += 1
+        if n > limits.entries:
+            raise Refusal(f"too large: over {limits.entries} zip entries")
+    if pos != end or n != d.count:
+        raise Refusal(BROKEN)
+    return d
+
+
+def _end_records(data: bytes) -> tuple[Directory, int]:
+    """The directory the end records declare and where those records start, found as zipfile
+    finds them: the end record closing the file, else the last one in its final 64 kB, and the
+    zip64 end record when a locator stands right before it."""
+    at = len(data) - _EOCD.size
+    if not (at >= 0 and data[at:at + 4] == b"PK\x05\x06" and data[-2:] == b"\0\0"):
+        at = data.rfind(b"PK\x05\x06", max(0, len(data) - (1 << 16) - _EOCD.size))
+        if at < 0 or at + _EOCD.size > len(data):
+            raise Refusal("damaged: truncated zip (no central directory)")
+    _, disk, cd_disk, _, count, cd_size, cd_offset, _ = _EOCD.unpack_from(data, at)
+    locator = at - _ZIP64_LOCATOR.size
+    if locator >= 0 and data[locator:locator + 4] == b"PK\x06\x07":
+        return _zip64_end(data, locator)
+    if 0xFFFF in (count, disk, cd_disk) or 0xFFFFFFFF in (cd_size, cd_offset):
+        raise Refusal(NO_ZIP64)
+    if disk or cd_disk:
+        raise Refusal("damaged: a split zip")
+    return Directory(count, cd_size, cd_offset), at
+
+
+def _zip64_end(data: bytes, locator: int) -> tuple[Directory, int]:
+    """The zip64 end record zipfile reads: right before the locator, where the locator points."""
+    _, disk, pointed, disks = _ZIP64_LOCATOR.unpack_from(data, locator)
+    at = locator - _ZIP64_EOCD.size
+    if at < 0 or pointed != at or data[at:at + 4] != b"PK\x06\x06":
+        raise Refusal(NO_ZIP64)
+    _, _, _, _, disk64, cd_disk, _, count, cd_size, cd_offset = _ZIP64_EOCD.unpack_from(data, at)
+    if disk or disks > 1 or disk64 or cd_disk:
+        raise Refusal("damaged: a split zip")
+    return Directory(count, cd_size, cd_offset), at
 
 
 class Container:
-    """A zip read from bytes by its central directory, checked before anything is inflated:
-    entry count, names, sizes declared, local headers that agree and do not overlap."""
+    """A zip whose directory zipfile read, vetted entry by entry before anything is inflated;
+    entries are named as the directory holds them (zipfile's own names stop at a NUL)."""
 
     def __init__(self, data: bytes, limits: Limits):
         self.limits = limits
-        self.data = memoryview(data)
-        self.entries: dict[str, _Entry] = {}
-        self._read_directory(data)
-        self.names = list(self.entries)
+        directory = survey(data, limits)
+        self.zip = _open(data)
+        infos = self.zip.infolist()
+        if self.zip.start_dir != directory.offset or len(infos) != directory.count:
+            raise Refusal(BROKEN)  # the survey and zipfile disagree: never opened
+        self.entries: dict[str, zipfile.ZipInfo] = {}
+        self._vet(data, infos, directory)
+        self.names = tuple(self.entries)
         self.folded = {n.casefold(): n for n in self.names}
 
-    def _read_directory(self, data: bytes) -> None:
-        at = data.rfind(b"PK\x05\x06", max(0, len(data) - _EOCD.size - 65535))
-        if at < 0 or at + _EOCD.size > len(data):
-            raise Refusal("damaged: truncated zip (no central directory)")
-        _, disk, cd_disk, _, count, cd_size, cd_offset, _ = _EOCD.unpack_from(data, at)
-        if 0xFFFF in (count, disk, cd_disk) or 0xFFFFFFFF in (cd_size, cd_offset):
-            loc = at - _ZIP64_LOCATOR.size
-            if loc < 0 or data[loc:loc + 4] != b"PK\x06\x07":
-                raise Refusal("damaged: truncated zip (no zip64 directory)")
-            z64 = _ZIP64_LOCATOR.unpack_from(data, loc)[2]
-            if z64 + _ZIP64_EOCD.size > loc or data[z64:z64 + 4] != b"PK\x06\x06":
-                raise Refusal("damaged: truncated zip (no zip64 directory)")
-            _, _, _, _, disk, cd_disk, _, count, cd_size, cd_offset = _ZIP64_EOCD.unpack_from(data, z64)
-            end = z64
-        else:
-            end = at
-        if disk or cd_disk:
-            raise Refusal("damaged: a split zip")
-        if count > self.limits.entries:
-            raise Refusal(f"too large: {count} zip entries (limit {self.limits.entries})")
-        if cd_size > self.limits.central_bytes:
-            limit = size(self.limits.central_bytes)
-            raise Refusal(f"too large: a {size(cd_size)} zip directory (limit {limit})")
-        if cd_offset + cd_size > end:
-            raise Refusal("damaged: truncated zip (directory beyond the end)")
-        pos, stop, n = cd_offset, cd_offset + cd_size, 0
-        total, headers, folded = 0, {}, set()
-        while pos < stop:
-            if pos + _CENTRAL.size > stop or data[pos:pos + 4] != b"PK\x01\x02":
-                raise Refusal("damaged: a broken zip directory")
-            (_, _, _, flags, method, _, _, crc, csize, usize, nlen, xlen, clen, _, _, _,
-             offset) = _CENTRAL.unpack_from(data, pos)
-            raw = bytes(data[pos + _CENTRAL.size:pos + _CENTRAL.size + nlen])
-            extra = bytes(data[pos + _CENTRAL.size + nlen:pos + _CENTRAL.size + nlen + xlen])
-            pos += _CENTRAL.size + nlen + xlen + clen
-            n += 1
-            if n > self.limits.entries:
-                raise Refusal(f"too large: over {self.limits.entries} zip entries")
-            usize, csize, offset = _zip64_sizes(extra, usize, csize, offset)
-            try:
-                name = raw.decode("utf-8" if flags & 0x800 else "cp437")
-            except UnicodeDecodeError:
-                raise Refusal("damaged: an entry name that is not UTF-8") from None
-            total += usize
+    def _vet(self, data: bytes, infos: list[zipfile.ZipInfo], directory: Directory) -> None:
+        """Refuse too many bytes declared in all, a name given twice (in any case), an entry
+        _check_entry refuses, a local header that disagrees, entries overlapping each other or
+        the directory."""
+        total, seen, spans = 0, set(), []
+        for info in infos:
+            name = info.orig_filename
+            total += info.file_size
             if total > self.limits.total_bytes:
-                declared = total + sum(_zip64_rest(data, pos, stop))
-                limit = size(self.limits.total_bytes)
-                raise Refusal(f"too large: {size(declared)} uncompressed (limit {limit})")
-            if name.casefold() in folded:
+                declared = size(sum(i.file_size for i in infos))
+                raise Refusal(f"too large: {declared} uncompressed (limit {size(self.limits.total_bytes)})")
+            if name.casefold() in seen:
                 raise Refusal(f"damaged: two zip entries named {shown(name)}")
-            folded.add(name.casefold())
-            self._check_entry(name, flags, method, csize, usize)
-            start = self._local(data, offset, raw, csize)
-            self.entries[name] = _Entry(name, method, crc, csize, usize, start)
-            headers[name] = offset
-        if pos != stop:
-            raise Refusal("damaged: a broken zip directory")
-        spans = sorted((headers[e.name], e.start + e.compressed) for e in self.entries.values())
+            seen.add(name.casefold())
+            _check_entry(info, self.limits)
+            spans.append(_local(data, info))
+            self.entries[name] = info
+        spans.sort()
         for (_, end_a), (start_b, _) in zip(spans, spans[1:]):
             if end_a > start_b:
                 raise Refusal("damaged: overlapping zip entries")
-        if spans and spans[-1][1] > cd_offset:
+        if spans and spans[-1][1] > directory.offset:
             raise Refusal("damaged: zip entries overlap its directory")
 
-    def _check_entry(self, name: str, flags: int, method: int, csize: int, usize: int) -> None:
-        what = shown(name)
-        parts = name.split("/")
-        if (not name or name.startswith("/") or "\\" in name or ".." in parts or ":" in parts[0]
-                or any(not c.isprintable() for c in name)):
-            raise Refusal(f"damaged: an unsafe entry name {what}")
-        if flags & 0x1:
-            raise Refusal("password-protected (encrypted zip entries)")
-        if method not in (0, 8):
-            raise Refusal(f"damaged: unsupported compression (method {method}) in {what}")
-        if usize > self.limits.entry_bytes:
-            raise Refusal(f"too large: {what} is {size(usize)} uncompressed "
-                          f"(limit {size(self.limits.entry_bytes)})")
-        if usize > self.limits.ratio_floor and usize > self.limits.ratio * csize:
-            raise Refusal(f"too large: {what} inflates {usize // max(csize, 1)} times "
-                          f"(limit {self.limits.ratio}; a zip bomb?)")
-        if (method == 0 and csize != usize) or (method == 8 and csize > usize + usize // 1000 + 64):
-            raise Refusal(f"damaged: impossible sizes declared for {what}")
-
-    def _local(self, data: bytes, offset: int, raw: bytes, csize: int) -> int:
-        """Where the entry's data starts, after checking its local header names it too."""
-        if offset + _LOCAL.size > len(data) or data[offset:offset + 4] != b"PK\x03\x04":
-            raise Refusal("damaged: truncated zip (an entry is missing)")
-        nlen, xlen = _LOCAL.unpack_from(data, offset)[9:11]
-        if bytes(data[offset + _LOCAL.size:offset + _LOCAL.size + nlen]) != raw:
-            raise Refusal("damaged: a zip entry's names disagree")
-        start = offset + _LOCAL.size + nlen + xlen
-        if start + csize > len(data):
-            raise Refusal("damaged: truncated zip")
-        return start
-
-    # -- reading entries ---------------------------------------------------------------------
+    def part(self, name: str) -> str | None:
+        """The entry named `name`, matched as OPC does, ignoring case."""
+        return self.folded.get(name.casefold())
 
     def read(self, name: str, limit: int | None = None) -> Iterator[bytes]:
-        """The entry's bytes in chunks of at most limits.chunk: never more than it declares (nor
-        than `limit`), checked against its CRC at the end."""
-        e = self.entries[name]
-        if limit is not None and e.size > limit:
-            raise Refusal(f"too large: {shown(name)} is {size(e.size)} (limit {size(limit)})")
-        raw = self.data[e.start:e.start + e.compressed]
-        crc, produced = 0, 0
-        if e.size == 0 and e.compressed == 0:
-            pass
-        elif e.method == 0:
-            for i in range(0, len(raw), self.limits.chunk):
-                block = bytes(raw[i:i + self.limits.chunk])
-                crc = zlib.crc32(block, crc)
-                produced += len(block)
-                yield block
-        else:
-            d, pos = zlib.decompressobj(-15), 0
-            while not d.eof:
-                if d.unconsumed_tail:
-                    block = d.decompress(d.unconsumed_tail, self.limits.chunk)
-                elif pos < len(raw):
-                    block = d.decompress(raw[pos:pos + self.limits.chunk], self.limits.chunk)
-                    pos += self.limits.chunk
-                else:
-                    block = d.decompress(b"", self.limits.chunk)  # output zlib still holds
-                    if not block:
-                        break
-                if block:
+        """The entry's bytes in chunks of at most limits.chunk, never more than it declares (nor
+        than `limit`): refused if it inflates to more or to fewer (a deflate stream cut short
+        among them), fails its CRC, or its data runs past the end of the file."""
+        info = self.entries[name]
+        if limit is not None and info.file_size > limit:
+            raise Refusal(f"too large: {shown(name)} is {size(info.file_size)} (limit {size(limit)})")
+        # zipfile stops at the declared size and checks the CRC there: a size that lies would be
+        # a CRC error, and a stream ending early with a matching CRC no error at all. Asked for a
+        # byte more, and with no CRC to check, it shows each fault for its own reason below
+        probe = copy.copy(info)
+        probe.file_size, probe.CRC = info.file_size + 1, None
+        produced, crc = 0, 0
+        try:
+            with self.zip.open(probe) as f:
+                while block := f.read(self.limits.chunk):
                     produced += len(block)
-                    if produced > e.size:
+                    if produced > info.file_size:
                         raise Refusal(f"too large: {shown(name)} inflates beyond its declared "
-                                      f"{size(e.size)} (a zip bomb?)")
+                                      f"{size(info.file_size)} (a zip bomb?)")
                     crc = zlib.crc32(block, crc)
                     yield block
-            if not d.eof:
-                raise Refusal(f"damaged: {shown(name)} is cut short")
-        if produced != e.size:
+        except EOFError:
+            raise Refusal(f"damaged: {shown(name)} is cut short") from None
+        except zlib.error:
+            raise Refusal(f"damaged: {shown(name)} is not deflated data") from None
+        except (zipfile.BadZipFile, NotImplementedError):
+            raise Refusal(f"damaged: {shown(name)} cannot be read") from None
+        if produced != info.file_size:
             raise Refusal(f"damaged: {shown(name)} is not the size it declares")
-        if crc != e.crc:
+        if crc != info.CRC:
             raise Refusal(f"damaged: {shown(name)} fails its CRC check")
 
     def scan(self) -> None:
@@ -198,49 +190,66 @@ class Container:
             if len(head) < 256:
                 _check_encoding(name, head)
 
-    def part(self, name: str) -> str | None:
-        """The entry named `name`, matched as OPC does, ignoring case."""
-        return self.folded.get(name.casefold())
+
+def _open(data: bytes) -> zipfile.ZipFile:
+    try:
+        return zipfile.ZipFile(io.BytesIO(data))
+    except UnicodeDecodeError:
+        raise Refusal("damaged: an entry name that is not UTF-8") from None
+    except (zipfile.BadZipFile, NotImplementedError, ValueError, struct.error):
+        raise Refusal(BROKEN) from None
 
 
-def _zip64_sizes(extra: bytes, usize: int, csize: int, offset: int) -> tuple[int, int, int]:
-    """Sizes and offset from the zip64 extra field, where the central record holds 0xFFFFFFFF."""
-    i = 0
-    while i + 4 <= len(extra):
-        tag, length = struct.unpack_from("<HH", extra, i)
-        if tag == 1:
-            values = list(struct.unpack_from(f"<{min(length, len(extra) - i - 4) // 8}Q", extra, i + 4))
-            wanted = [usize == 0xFFFFFFFF, csize == 0xFFFFFFFF, offset == 0xFFFFFFFF]
-            if sum(wanted) > len(values):
-                raise Refusal("damaged: a broken zip64 field")
-            if wanted[0]:
-                usize = values.pop(0)
-            if wanted[1]:
-                csize = values.pop(0)
-            if wanted[2]:
-                offset = values.pop(0)
-            break
-        i += 4 + length
-    return usize, csize, offset
+def _check_entry(info: zipfile.ZipInfo, limits: Limits) -> None:
+    """Refuse an entry for its name, its encryption, its method or the sizes it declares."""
+    name, method, csize, usize = info.orig_filename, info.compress_type, info.compress_size, info.file_size
+    parts = name.split("/")
+    if (not name or name.startswith("/") or "\\" in name or ".." in parts or ":" in parts[0]
+            or not name.isprintable()):
+        raise Refusal(f"damaged: an unsafe entry name {shown(name)}")
+    if info.flag_bits & _ENCRYPTED:
+        raise Refusal("password-protected (encrypted zip entries)")
+    if method not in (zipfile.ZIP_STORED, zipfile.ZIP_DEFLATED):
+        raise Refusal(f"damaged: unsupported compression (method {method}) in {shown(name)}")
+    if usize > limits.entry_bytes:
+        raise Refusal(f"too large: {shown(name)} is {size(usize)} uncompressed "
+                      f"(limit {size(limits.entry_bytes)})")
+    if usize > limits.ratio_floor and usize > limits.ratio * csize:
+        raise Refusal(f"too large: {shown(name)} inflates {usize // max(csize, 1)} times "
+                      f"(limit {limits.ratio}; a zip bomb?)")
+    if (method == zipfile.ZIP_STORED and csize != usize
+            or method == zipfile.ZIP_DEFLATED and csize > usize + usize // 1000 + 64):
+        raise Refusal(f"damaged: impossible sizes declared for {shown(name)}")
 
 
-def _zip64_rest(data: bytes, pos: int, stop: int) -> Iterator[int]:
-    """The declared sizes of the entries after `pos`, for the message only."""
-    while pos + _CENTRAL.size <= stop and data[pos:pos + 4] == b"PK\x01\x02":
-        fields = _CENTRAL.unpack_from(data, pos)
-        nlen, xlen, clen = fields[10:13]
-        extra = bytes(data[pos + _CENTRAL.size + nlen:pos + _CENTRAL.size + nlen + xlen])
-        yield _zip64_sizes(extra, fields[9], fields[8], fields[16])[0]
-        pos += _CENTRAL.size + nlen + xlen + clen
+def _local(data: bytes, info: zipfile.ZipInfo) -> tuple[int, int]:
+    """Where the entry's local header starts and its data ends, once the header names it as the
+    directory does and agrees on the method (and on the CRC and sizes, unless they follow the
+    data)."""
+    at = info.header_offset
+    if at + _LOCAL.size > len(data) or data[at:at + 4] != b"PK\x03\x04":
+        raise Refusal("damaged: truncated zip (an entry is missing)")
+    _, _, flags, method, _, _, crc, csize, usize, nlen, xlen = _LOCAL.unpack_from(data, at)
+    raw = info.orig_filename.encode("utf-8" if info.flag_bits & _UTF8 else "cp437")
+    if data[at + _LOCAL.size:at + _LOCAL.size + nlen] != raw:
+        raise Refusal("damaged: a zip entry's names disagree")
+    if method != info.compress_type or not flags & _DESCRIPTOR and (
+            crc != info.CRC or csize not in (info.compress_size, 0xFFFFFFFF)
+            or usize not in (info.file_size, 0xFFFFFFFF)):
+        raise Refusal(f"damaged: the headers of {shown(info.orig_filename)} disagree")
+    end = at + _LOCAL.size + nlen + xlen + info.compress_size
+    if end > len(data):
+        raise Refusal("damaged: truncated zip")
+    return at, end
 
+
+# -- the byte scan ----------------------------------------------------------------------------
 
 _UTF16_DECLARATIONS = tuple(word.encode(encoding) for word in ("<!DOCTYPE", "<!ENTITY")
                             for encoding in ("utf-16-le", "utf-16-be"))
 _WIDE_STARTS = (b"\xfe\xff", b"\xff\xfe", b"\x00\x00\xfe\xff", b"\x00\x00\x00<", b"<\x00\x00\x00",
                 b"\x00<\x00?", b"<\x00?\x00", b"\x4c\x6f\xa7\x94")  # UTF-16/32 BOMs, signatures; EBCDIC
 _ENCODING = re.compile(rb"""^(?:\xef\xbb\xbf)?<\?xml[^>]*?\bencoding\s*=\s*["']([^"']{0,40})["']""")
-
-
 _LIBRARY_DOCTYPE = re.compile(  # what LibreOffice writes atop its Basic and dialog libraries
     rb'<!DOCTYPE [A-Za-z:]{1,40} PUBLIC "-//OpenOffice\.org//DTD OfficeDocument 1\.0//EN" '
     rb'"[a-z]{1,20}\.dtd">')
