@@ -7,8 +7,8 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class Limits:
-    """The gate's MAX_*, RATIO_FLOOR and CHUNK, named in lower case without MAX_ (but for
-    MAX_FILE_BYTES, read where the file is read)."""
+    """The gate's MAX_*, RATIO_FLOOR and CHUNK, in lower case without MAX_; not MAX_FILE_BYTES
+    (read where the file is read), MAX_SHOWN and MAX_FORMULA (kept with what they bound)."""
 
     entries: int
     central_bytes: int
