@@ -35,7 +35,7 @@ from dataclasses import dataclass
 from xml.etree import ElementTree as ET
 from xml.sax.saxutils import escape
 
-from ..core import address
+from ...core import address
 
 __all__ = ["Button", "ScrollBar", "add_controls"]
 
