@@ -1,7 +1,8 @@
 """The packaging fast paths give the bytes the slow ones gave.
 
-controls.add_controls copies untouched zip entries raw (controls._write_zip); workbook._Worksheet
-remembers XlsxWriter's stored text of plain formulas. Both must be invisible in the output.
+controls.add_controls writes every entry as zipfile's writestr does with one fixed header, which
+for XlsxWriter's parts gives the bytes XlsxWriter wrote; workbook._Worksheet remembers
+XlsxWriter's stored text of plain formulas. Both must be invisible in the output.
 """
 
 from __future__ import annotations
@@ -44,8 +45,7 @@ def small_book(compression: int = zipfile.ZIP_DEFLATED, extra: dict[str, bytes] 
 
 
 def rezipped(data: bytes) -> bytes:
-    """What add_controls wrote before the raw copy: every part inflated and deflated again by
-    zipfile, with the fixed date and create_system 0."""
+    """Every part inflated and deflated again by zipfile, with the fixed date and create_system 0."""
     out = io.BytesIO()
     with zipfile.ZipFile(io.BytesIO(data)) as zin, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as zout:
         for src in zin.infolist():
@@ -56,22 +56,21 @@ def rezipped(data: bytes) -> bytes:
     return out.getvalue()
 
 
-def raw_bodies(data: bytes) -> dict[str, bytes]:
-    with zipfile.ZipFile(io.BytesIO(data)) as z:
-        return {i.filename: controls._raw_entry(memoryview(data), i) for i in z.infolist()}
-
-
-def test_raw_copy_gives_zipfiles_bytes_and_keeps_untouched_entries():
+def test_zip_is_zipfiles_and_keeps_xlsxwriters_compressed_bytes():
     src = small_book()
     out = add_controls(src, [BAR])
     assert out == rezipped(out)  # headers, central directory, end record: zipfile's own form
-    with zipfile.ZipFile(io.BytesIO(out)) as z:
+    with zipfile.ZipFile(io.BytesIO(out)) as z, zipfile.ZipFile(io.BytesIO(src)) as s:
         assert z.testzip() is None
         assert {(i.date_time, i.create_system, i.compress_type) for i in z.infolist()} == {
             (controls.ZIP_DATE, 0, zipfile.ZIP_DEFLATED)}
-    before, after = raw_bodies(src), raw_bodies(out)
-    assert after["xl/charts/chart1.xml"] == before["xl/charts/chart1.xml"]
-    assert after["xl/worksheets/sheet1.xml"] != before["xl/worksheets/sheet1.xml"]
+        changed = {"[Content_Types].xml", "xl/worksheets/sheet1.xml", "xl/drawings/drawing1.xml",
+                   "xl/worksheets/_rels/sheet1.xml.rels"}
+        kept = [i.filename for i in s.infolist() if i.filename not in changed]
+        assert "xl/charts/chart1.xml" in kept
+        for name in kept:  # XlsxWriter deflates as zipfile does: the same compressed bytes
+            assert (z.getinfo(name).CRC, z.getinfo(name).compress_size) == (
+                s.getinfo(name).CRC, s.getinfo(name).compress_size), name
 
 
 @pytest.mark.parametrize("compression", [zipfile.ZIP_STORED, zipfile.ZIP_BZIP2])
@@ -85,12 +84,6 @@ def test_entries_not_deflated_are_deflated(compression):
         assert z.getinfo("customXml/note é.xml").flag_bits & 0x800  # a UTF-8 name
         assert z.read("customXml/note é.xml") == s.read("customXml/note é.xml")
         assert z.read("xl/charts/chart1.xml") == s.read("xl/charts/chart1.xml")
-
-
-def test_zip64_sizes_are_refused(monkeypatch):
-    monkeypatch.setattr(controls, "_ZIP_LIMIT", 1000)
-    with pytest.raises(ValueError, match="zip64"):
-        add_controls(small_book(), [BAR])
 
 
 FORMULAS = ["=T4/10", "=SUM(A1:A3)", "=STDEV.S(A1:A3)", "=_xlfn.STDEV.S(A1:A3)",

@@ -27,10 +27,7 @@ from __future__ import annotations
 import io
 import posixpath
 import re
-import struct
 import zipfile
-import zlib
-from collections.abc import MutableMapping
 from dataclasses import dataclass
 from xml.etree import ElementTree as ET
 from xml.sax.saxutils import escape
@@ -150,19 +147,18 @@ def add_controls(package: bytes, controls: list[Control], *, x14: bool = True) -
     the DrawingML copies. Only the parts read are inflated, only the parts changed or added are
     deflated again; every other entry is copied with its compressed bytes (:func:`_write_zip`).
     """
-    with zipfile.ZipFile(io.BytesIO(package)) as zin:
-        parts = _Parts(zin)
-        sheets = _sheet_parts(parts)
-        for c in controls:
-            if c.sheet not in sheets:
-                raise ValueError(f"no sheet named {c.sheet!r}; sheets: {list(sheets)}")
-        blocks = {b for name in parts if name.endswith(".vml")
-                  for b in _idmap_blocks(_parse_vml(parts[name]))}
-        for sheet, part in sheets.items():  # workbook order: new parts get a fixed order
-            mine = [c for c in controls if c.sheet == sheet]
-            if mine:
-                _add_to_sheet(parts, part, mine, blocks, x14)
-        return _write_zip(package, parts)  # input order, then new parts as created
+    parts = _read_zip(package)
+    sheets = _sheet_parts(parts)
+    for c in controls:
+        if c.sheet not in sheets:
+            raise ValueError(f"no sheet named {c.sheet!r}; sheets: {list(sheets)}")
+    blocks = {b for name in parts if name.endswith(".vml")
+              for b in _idmap_blocks(_parse_vml(parts[name]))}
+    for sheet, part in sheets.items():  # workbook order: new parts get a fixed order
+        mine = [c for c in controls if c.sheet == sheet]
+        if mine:
+            _add_to_sheet(parts, part, mine, blocks, x14)
+    return _write_zip(parts)  # input order, then new parts as created
 
 
 # -- one sheet ----------------------------------------------------------------------------------
@@ -396,106 +392,24 @@ def _copy(p: _Placed) -> str:
 
 # -- package plumbing ---------------------------------------------------------------------------
 
-class _Parts(MutableMapping):
-    """A package's parts by name, in zip order (new parts after), each inflated when first read.
-
-    :func:`add_controls` reads a few parts and replaces or adds a few; ``changed`` names those,
-    and every other entry is copied raw by :func:`_write_zip`, without inflating it.
-    """
-
-    def __init__(self, zin: zipfile.ZipFile):
-        self.zin = zin
-        self.infos = {info.filename: info for info in zin.infolist()}  # a repeated name: last
-        self._data: dict[str, bytes | None] = dict.fromkeys(self.infos)  # None: not read yet
-        self.changed: set[str] = set()
-
-    def __getitem__(self, name: str) -> bytes:
-        data = self._data[name]
-        if data is None:
-            data = self._data[name] = self.zin.read(self.infos[name])
-        return data
-
-    def __setitem__(self, name: str, data: bytes) -> None:
-        self._data[name] = data
-        self.changed.add(name)
-
-    def __delitem__(self, name: str) -> None:
-        del self._data[name]
-        self.changed.add(name)
-
-    def __contains__(self, name: object) -> bool:
-        return name in self._data
-
-    def __iter__(self):
-        return iter(self._data)
-
-    def __len__(self) -> int:
-        return len(self._data)
+def _read_zip(package: bytes) -> dict[str, bytes]:
+    """The package's parts by name, in zip order (a repeated name: the last)."""
+    with zipfile.ZipFile(io.BytesIO(package)) as zin:
+        return {info.filename: zin.read(info) for info in zin.infolist()}
 
 
-_ZIP_LIMIT = (1 << 31) - 1  # beyond this zipfile writes zip64 records, which _write_zip cannot
-_LOCAL = struct.Struct("<4s2B4HL2L2H")  # local file header, as zipfile's structFileHeader
-_CENTRAL = struct.Struct("<4s4B4HL2L5H2L")  # central directory entry (structCentralDir)
-_END = struct.Struct("<4s4H2LH")  # end of central directory record (structEndArchive)
-
-
-def _write_zip(package: bytes, parts: _Parts) -> bytes:
-    """The zip of ``parts``, in their order, in the form zipfile's ``writestr`` gives (deflated,
-    ``ZIP_DATE``, ``create_system`` 0, mode 0600, no extra fields, no data descriptors), so the
-    bytes do not depend on the platform; no zip64 (refused).
-
-    A deflated part not in ``parts.changed`` keeps its compressed bytes and CRC from
-    ``package``. Changed, new and other parts are deflated here as zipfile does (raw deflate,
-    default level); XlsxWriter's parts were deflated that way, so for its packages the bytes are
-    those deflating every part again would give.
-    """
-    dt = ZIP_DATE
-    dos_date, dos_time = (dt[0] - 1980) << 9 | dt[1] << 5 | dt[2], dt[3] << 11 | dt[4] << 5 | dt[5] // 2
-    view = memoryview(package)
-    chunks: list[bytes] = []
-    central: list[bytes] = []
-    offset = 0
-    for name in parts:
-        info = parts.infos.get(name)
-        if (name in parts.changed or info is None or info.compress_type != zipfile.ZIP_DEFLATED
-                or info.flag_bits & 0x1):  # encrypted: zipfile's read refuses it, as before
-            data = parts[name]
-            deflate = zlib.compressobj(zlib.Z_DEFAULT_COMPRESSION, zlib.DEFLATED, -15)
-            body = deflate.compress(data) + deflate.flush()
-            crc, size = zlib.crc32(data), len(data)
-        else:
-            body, crc, size = _raw_entry(view, info), info.CRC, info.file_size
-        try:
-            filename, flags = name.encode("ascii"), 0
-        except UnicodeEncodeError:
-            filename, flags = name.encode("utf-8"), 0x800  # the UTF-8 name flag
-        if max(size, len(body), offset) > _ZIP_LIMIT:
-            raise ValueError(f"{name}: the package would need zip64 (over 2 GiB)")
-        fields = (flags, zipfile.ZIP_DEFLATED, dos_time, dos_date, crc, len(body), size,
-                  len(filename))
-        chunks += (_LOCAL.pack(b"PK\x03\x04", 20, 0, *fields, 0), filename, body)
-        central += (_CENTRAL.pack(b"PK\x01\x02", 20, 0, 20, 0, *fields, 0, 0, 0, 0,
-                                  0o600 << 16, offset), filename)
-        offset += _LOCAL.size + len(filename) + len(body)
-    directory = b"".join(central)
-    if len(parts) > 0xFFFF or offset + len(directory) > _ZIP_LIMIT:
-        raise ValueError("the package would need zip64 (over 65535 parts or 2 GiB)")
-    chunks += (directory, _END.pack(b"PK\x05\x06", 0, 0, len(parts), len(parts),
-                                    len(directory), offset, 0))
-    return b"".join(chunks)
-
-
-def _raw_entry(view: memoryview, info: zipfile.ZipInfo) -> bytes:
-    """The compressed bytes of one zip entry, as stored after its local header."""
-    at = info.header_offset
-    head = view[at:at + _LOCAL.size]
-    if len(head) < _LOCAL.size or head[:4] != b"PK\x03\x04":
-        raise zipfile.BadZipFile(f"{info.filename}: bad local file header")
-    start = at + _LOCAL.size + sum(struct.unpack_from("<2H", head, 26))  # name, extra lengths
-    body = view[start:start + info.compress_size]
-    if len(body) != info.compress_size:
-        raise zipfile.BadZipFile(f"{info.filename}: truncated entry")
-    return bytes(body)
+def _write_zip(parts: dict[str, bytes]) -> bytes:
+    """The zip of ``parts``, in their order, each deflated with the same header (``ZIP_DATE``,
+    ``create_system`` 0, mode 0600), so the bytes do not depend on the platform or the clock."""
+    out = io.BytesIO()
+    with zipfile.ZipFile(out, "w") as zout:
+        for name, data in parts.items():
+            info = zipfile.ZipInfo(name, ZIP_DATE)
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.create_system = 0
+            info.external_attr = 0o600 << 16
+            zout.writestr(info, data)
+    return out.getvalue()
 
 
 def _sheet_parts(parts: dict) -> dict[str, str]:
