@@ -1,4 +1,4 @@
-"""Tests of xlbuild.vba: a vbaProject.bin built from VBA source.
+"""Tests of xlbuild.build.vba: a vbaProject.bin built from VBA source.
 
 Independent readers check the result: oletools (olevba) for the project and
 its modules, olefile (strict) for the compound file, and LibreOffice, which
@@ -16,6 +16,7 @@ import json
 import math
 import os
 import random
+import re
 import shutil
 import string
 import struct
@@ -31,8 +32,7 @@ from ovba import decompress
 from spreadsheets import run_in_group
 from workbooks import table_span
 
-from xlbuild.build import vba
-from xlbuild.build.vba import build_vba_project, compress
+from xlbuild.build.vba import build_vba_project, compress, compression
 from xlbuild.build.workbook import animation_macro, build
 from xlbuild.core.layout import SHEETS
 
@@ -46,16 +46,39 @@ MS_TAB, TS_TAB = MS.tables["table"], TS.tables["table"]
 DOCUMENTS = {"ThisWorkbook": "workbook", "Sheet1": "worksheet",
              "Sheet2": "worksheet"}
 
-DOC_ATTRIBUTES = (
-    'Attribute VB_Name = "{name}"\r\n'
-    'Attribute VB_Base = "0{{{guid}-0000-0000-C000-000000000046}}"\r\n'
-    "Attribute VB_GlobalNameSpace = False\r\n"
-    "Attribute VB_Creatable = False\r\n"
-    "Attribute VB_PredeclaredId = True\r\n"
-    "Attribute VB_Exposed = True\r\n"
-    "Attribute VB_TemplateDerived = False\r\n"
-    "Attribute VB_Customizable = True\r\n"
-)
+# A module's header is its leading attribute lines, "Attribute <name> = <value>" ([MS-VBAL] 4.2,
+# Modules). A standard (procedural) module's header is VB_Name alone, a quoted identifier. A
+# document module is a class module: the grammar allows VB_GlobalNameSpace and VB_Creatable only
+# False, and VB_PredeclaredId, VB_Exposed and VB_Customizable True or False; a document is its
+# module's default instance, reachable by the code name, so VB_PredeclaredId is True ([MS-VBAL]
+# 5.2.4.1.2). Office adds VB_Base, the class the module extends (Excel's type library: Workbook
+# 00020819, Worksheet 00020820, as "0{CLSID}"), and VB_TemplateDerived
+# (../shared/research/vba-project.md).
+DOCUMENT_ATTRIBUTES = {"VB_Name", "VB_Base", "VB_GlobalNameSpace", "VB_Creatable",
+                       "VB_PredeclaredId", "VB_Exposed", "VB_TemplateDerived", "VB_Customizable"}
+EXCEL_CLASSES = {"workbook": "00020819", "worksheet": "00020820"}
+BOOLEAN = {"True", "False"}
+
+
+def header(text: str) -> tuple[list[tuple[str, str]], str]:
+    """A module's text split into its attribute lines, as (name, value), and the code after."""
+    lines = text.split("\r\n")
+    n = next(i for i, line in enumerate(lines) if not line.startswith("Attribute "))
+    attrs = [re.fullmatch(r"Attribute (VB_\w+) = (.+)", line).groups() for line in lines[:n]]
+    return attrs, "\r\n".join(lines[n:])
+
+
+def check_document_module(text: str, name: str, kind: str) -> str:
+    """Check a document module's header against the rules above; return its code."""
+    attrs, code = header(text)
+    values = dict(attrs)
+    assert attrs[0] == ("VB_Name", f'"{name}"') and len(values) == len(attrs), attrs
+    assert set(values) == DOCUMENT_ATTRIBUTES
+    assert values["VB_GlobalNameSpace"] == values["VB_Creatable"] == "False"
+    assert values["VB_PredeclaredId"] == "True"
+    assert {values[a] for a in ("VB_Exposed", "VB_Customizable", "VB_TemplateDerived")} <= BOOLEAN
+    assert values["VB_Base"] == f'"0{{{EXCEL_CLASSES[kind]}-0000-0000-C000-000000000046}}"'
+    return code
 
 
 @functools.cache
@@ -65,18 +88,12 @@ def animation_source() -> str:
     return animation_macro(build())
 
 
-def expected_texts() -> dict[str, str]:
-    """What each module stream must hold, written out here independently of
-    xlbuild.vba: attribute block, then the source with CRLF line ends."""
+def animation_text() -> str:
+    """What the Animation stream must hold: its header ([MS-VBAL] 4.2: VB_Name alone), then the
+    source with CRLF line ends."""
     src = animation_source().replace("\r\n", "\n")
     assert src.endswith("\n")
-    return {
-        "ThisWorkbook": DOC_ATTRIBUTES.format(name="ThisWorkbook", guid="00020819"),
-        "Sheet1": DOC_ATTRIBUTES.format(name="Sheet1", guid="00020820"),
-        "Sheet2": DOC_ATTRIBUTES.format(name="Sheet2", guid="00020820"),
-        "Animation": 'Attribute VB_Name = "Animation"\r\n'
-                     + src.replace("\n", "\r\n"),
-    }
+    return 'Attribute VB_Name = "Animation"\r\n' + src.replace("\n", "\r\n")
 
 
 @pytest.fixture(scope="module")
@@ -101,12 +118,12 @@ def macros(data: bytes) -> dict[str, tuple[str, str]]:
 
 def test_oletools_recovers_every_module_exactly(project_bin):
     found = macros(project_bin)
-    expected = expected_texts()
-    assert sorted(found) == sorted("VBA/" + name for name in expected)
-    for name, text in expected.items():
-        filename, code = found["VBA/" + name]
-        assert filename == name + (".bas" if name == "Animation" else ".cls")
-        assert code == text, name
+    assert sorted(found) == sorted("VBA/" + name for name in [*DOCUMENTS, "Animation"])
+    for name, kind in DOCUMENTS.items():
+        filename, text = found["VBA/" + name]
+        assert filename == name + ".cls"
+        assert check_document_module(text, name, kind) == "", name  # no code
+    assert found["VBA/Animation"] == ("Animation.bas", animation_text())
     # The code lines after the Attribute line are the repository file's lines.
     code_lines = found["VBA/Animation"][1].split("\r\n")
     assert code_lines[0] == 'Attribute VB_Name = "Animation"'
@@ -148,9 +165,9 @@ def test_document_module_with_code():
     data = build_vba_project({}, document_modules={
         "ThisWorkbook": ("workbook", code), "Sheet1": "worksheet"})
     found = macros(data)
-    assert found["VBA/ThisWorkbook"][1] == (
-        DOC_ATTRIBUTES.format(name="ThisWorkbook", guid="00020819")
-        + code.replace("\n", "\r\n"))
+    text = found["VBA/ThisWorkbook"][1]
+    assert check_document_module(text, "ThisWorkbook", "workbook") == code.replace("\n", "\r\n")
+    assert check_document_module(found["VBA/Sheet1"][1], "Sheet1", "worksheet") == ""
 
 
 def test_large_module_uses_regular_sectors():
@@ -398,9 +415,9 @@ def test_raw_last_chunk_is_padded_as_the_spec_says():
 def test_copy_token_help_agrees_with_oletools():
     for difference in range(1, 4097):
         _, _, bit_count, max_len = copytoken_help(difference, 0)
-        assert vba._copy_token_help(difference) == (bit_count, max_len)
-    assert vba._copy_token_help(1) == (4, 4098)
-    assert vba._copy_token_help(4095) == (12, 18)
+        assert compression.copy_token_help(difference) == (bit_count, max_len)
+    assert compression.copy_token_help(1) == (4, 4098)
+    assert compression.copy_token_help(4095) == (12, 18)
 
 
 def test_decompressor_rejects_garbage():

@@ -1,10 +1,10 @@
-"""Reading back what xlbuild/vba.py writes: [MS-OVBA] decompression, for the tests only (the
+"""Reading back what xlbuild/build/vba writes: [MS-OVBA] decompression, for the tests only (the
 product only compresses). Checked against oletools' own decompress_stream in tests/test_vba.py."""
 from __future__ import annotations
 
 import struct
 
-from xlbuild.build.vba import _CHUNK, _copy_token_help
+from xlbuild.build.vba.compression import CHUNK, copy_token_help
 
 
 def decompress(container: bytes) -> bytes:
@@ -25,10 +25,10 @@ def decompress(container: bytes) -> bytes:
         chunk_end = min(pos + size, n)
         pos += 2
         if not header & 0x8000:  # raw chunk: 4096 bytes as they are
-            if size != _CHUNK + 2 or pos + _CHUNK > n:
+            if size != CHUNK + 2 or pos + CHUNK > n:
                 raise ValueError("bad raw chunk")
-            out += container[pos:pos + _CHUNK]
-            pos += _CHUNK
+            out += container[pos:pos + CHUNK]
+            pos += CHUNK
             continue
         chunk_start = len(out)
         while pos < chunk_end:
@@ -48,7 +48,7 @@ def decompress(container: bytes) -> bytes:
                 difference = len(out) - chunk_start
                 if difference < 1:
                     raise ValueError("copy token at the start of a chunk")
-                bit_count, _ = _copy_token_help(difference)
+                bit_count, _ = copy_token_help(difference)
                 length = (token & (0xFFFF >> bit_count)) + 3
                 offset = (token >> (16 - bit_count)) + 1
                 if offset > difference:
@@ -56,6 +56,6 @@ def decompress(container: bytes) -> bytes:
                 source = len(out) - offset
                 for i in range(length):  # byte by byte: copies may overlap
                     out.append(out[source + i])
-        if len(out) - chunk_start > _CHUNK:
+        if len(out) - chunk_start > CHUNK:
             raise ValueError("chunk decompresses to more than 4096 bytes")
     return bytes(out)
