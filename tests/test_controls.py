@@ -25,8 +25,9 @@ import xlsxwriter
 from opc_check import check_package
 from spreadsheets import require_programs, uno_python
 
-from xlbuild.build.controls import Button, ScrollBar, add_controls, elements
+from xlbuild.build.controls import Button, ScrollBar, add_controls, elements, splice
 from xlbuild.build.controls import parts as package_parts
+from xlbuild.build.controls.grid import Grid
 from xlbuild.build.controls.model import Placed
 from xlbuild.build.controls.xmlwriter import escape, written
 
@@ -407,6 +408,28 @@ def test_part_names_and_targets():
     assert package_parts.target_part("xl/workbook.xml", "/xl/worksheets/sheet2.xml") == \
         "xl/worksheets/sheet2.xml"
     assert package_parts.next_rid(["rId1", "rId7", "anysvml"]) == 8
+
+
+def test_places_in_existing_parts_come_from_the_parser():
+    """Offsets from expat, whatever the whitespace, comments or '>' in attribute values; the
+    grid's attributes read from the elements where CT_Worksheet puts them."""
+    data = (b'<?xml version="1.0" encoding="UTF-8"?>\n<worksheet xmlns="urn:x" xmlns:r="urn:r" note="a>b">\n'
+            b'<!-- <drawing/> --><sheetFormatPr defaultRowHeight="20"/>'
+            b'<cols><col min="2" max="3" width="20"/></cols><sheetData><row r="2" ht="30">'
+            b'<c r="A2"><v>1</v></c></row><row r="4" hidden="1"/></sheetData>'
+            b'<drawing r:id="rId1"/><tableParts count="1"/></worksheet>')
+    sheet = splice.read_worksheet(data)
+    assert data[:sheet.head_end + 1].endswith(b'note="a>b">')
+    assert [e.local for e in sheet.tail] == ["drawing", "tableParts"]
+    assert data[sheet.before({"tableParts", "extLst"}):].startswith(b"<tableParts ")
+    assert data[sheet.before({"extLst"}):] == b"</worksheet>"
+    assert sheet.child("drawing").attrs == {"r:id": "rId1"}
+    assert sheet.rows == [{"r": "2", "ht": "30"}, {"r": "4", "hidden": "1"}]
+    grid = Grid(sheet.sheet_format, sheet.cols, sheet.rows)
+    assert (grid.x(3), grid.y(4)) == (64 + 140 + 140, 27 + 40 + 27 + 0)
+    assert splice.insert(b"abc", [(1, "X"), (0, "Z"), (1, "Y")]) == b"ZaXYbc"
+    with pytest.raises(ValueError, match="empty"):
+        splice.read_root(b"<Relationships/>")
 
 
 # -- LibreOffice --------------------------------------------------------------------------------
