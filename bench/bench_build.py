@@ -14,9 +14,10 @@ three workbooks, ~150-165 ms each): imports ~160 ms once (NumPy ~50, XlsxWriter 
 the cells ~15 ms; XlsxWriter taking the cells ~20 ms (was ~90: its per-formula regex checks,
 which writer.Worksheet now does once per formula text and process), writing the sheets' XML
 ~35 ms, the charts' XML with their cached points ~32 ms, zipping ~22 ms; the scroll bars ~30 ms
-(was ~40: untouched parts are copied raw; left are deflating the two changed sheets, ~1 MB,
-~15 ms, and the sheet-XML edits ~15 ms). A process's first workbook is ~100 ms slower (the
-regex checks, ~65 ms, and warming up); the medians above leave it out.
+when untouched parts were copied raw (measured before controls wrote the whole zip again
+through zipfile's writestr, which adds ~15 ms: every part is deflated again). A process's first
+workbook is ~100 ms slower (the regex checks, ~65 ms, and warming up); the medians above leave
+it out.
 Run: python bench/bench_build.py [--runs N]
 """
 from __future__ import annotations

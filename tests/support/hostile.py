@@ -205,7 +205,7 @@ def gnumeric_saved(folder: Path, source: Path, suffix: str = ".xlsx", stem: str 
 def encrypted_ole(folder: Path, name: str = "encrypted_ole.xlsx") -> Path:
     """A minimal OLE compound file with EncryptionInfo and EncryptedPackage streams, as a
     password-protected .xlsx is stored (the encryption itself is not real)."""
-    from xlbuild.build.vba import _build_cfb, _Entry
+    from xlbuild.build.vba.cfb import Entry, build
 
     info = struct.pack("<HHI", 4, 4, 0x40) + (
         b'<?xml version="1.0" encoding="UTF-8" standalone="yes"?>\r\n<encryption xmlns='
@@ -213,15 +213,15 @@ def encrypted_ole(folder: Path, name: str = "encrypted_ole.xlsx") -> Path:
         b'blockSize="16" keyBits="256" hashSize="64" cipherAlgorithm="AES" cipherChaining='
         b'"ChainingModeCBC" hashAlgorithm="SHA512" saltValue="AAAAAAAAAAAAAAAAAAAAAA=="/></encryption>')
     package = struct.pack("<Q", 200_000) + random.Random(7).randbytes(8192)
-    return _write(folder / name, _build_cfb([_Entry("EncryptionInfo", 2, info),
-                                             _Entry("EncryptedPackage", 2, package)]))
+    return _write(folder / name, build([Entry("EncryptionInfo", 2, info),
+                                             Entry("EncryptedPackage", 2, package)]))
 
 
 def old_xls(folder: Path, name: str = "old.xls.xlsx") -> Path:
     """An OLE compound file with a Workbook stream, as an Excel 97-2003 .xls (renamed)."""
-    from xlbuild.build.vba import _build_cfb, _Entry
+    from xlbuild.build.vba.cfb import Entry, build
 
-    return _write(folder / name, _build_cfb([_Entry("Workbook", 2, b"\x09\x08" + bytes(5000))]))
+    return _write(folder / name, build([Entry("Workbook", 2, b"\x09\x08" + bytes(5000))]))
 
 
 # -- zip bombs --------------------------------------------------------------------------------

@@ -65,7 +65,7 @@ def assigned(student: Student | None, manifest: tuple[Entry, ...] | None) -> tup
 def grade_files(paths, manifest: tuple[Entry, ...] | None = None,
                 timeout: float = office.TIMEOUT_S, progress=None) -> tuple[list[Graded], list[Unchecked]]:
     """Grade every spreadsheet of `paths` (files or folders) in one LibreOffice session: each
-    inspected by the gate first (xlbuild/gate.py), only the bytes it passed opened.
+    inspected by the gate first (grading/gate/), only the bytes it passed opened.
     `progress`, if given, is called once with the number of files found and returns what to
     call after each file (or None)."""
     files, refused = gate.find(paths)

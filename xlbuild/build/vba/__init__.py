@@ -46,9 +46,6 @@ __all__ = ["build_vba_project", "compress", "module_source"]
 _IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,30}\Z")
 _RESERVED_STREAM_NAMES = {"DIR", "_VBA_PROJECT", "PROJECT", "PROJECTWM"}
 
-# The compound-file writer under its former names, for tests/support/hostile.py.
-_build_cfb, _Entry = cfb.build, Entry
-
 
 def _check_name(name: str, what: str) -> None:
     if not isinstance(name, str) or not _IDENTIFIER.match(name):

@@ -31,6 +31,9 @@ raw survey, then zipfile; bounded reading; the byte scan), xmlparse (expat, decl
 refused), ooxml (.xlsx, .xlsm), ods (.ods), ole (an OLE compound file: password-protected or an
 old .xls), book (what an inspector hands back, the checks both formats share), reasons (the
 refusal and how a message shows text from the file), limits (the limits handed down).
+
+May import the standard library, xlbuild.core (the layout's sheet names, strangers' text) and
+build.controls.parts (a part's relationships name); nothing else of xlbuild's.
 """
 from __future__ import annotations
 

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from urllib.parse import unquote
 from xml.parsers import expat
 
+from ...build.controls.parts import rels_name
 from .book import EXTERNAL, MAX_FORMULA, Book, check_formula, check_layout
 from .container import Container
 from .limits import Limits
@@ -92,7 +93,7 @@ def inspect(z: Container) -> Book:
     sheets = _workbook(z, main)
     names = tuple(s.name for s in sheets)
     check_layout(names)
-    _read_sheets(z, main, sheets, rels.get(z.part(_rels_of(main)) or "", {}))
+    _read_sheets(z, main, sheets, rels.get(z.part(rels_name(main)) or "", {}))
     custom = _related(z, root, "/custom-properties") or z.part("docProps/custom.xml")
     return Book(kind, names, _custom(z, custom) if custom else {})
 
@@ -130,11 +131,6 @@ def _relationships(z: Container, name: str) -> dict[str, Relationship]:
 def _related(z: Container, rels: dict[str, Relationship], suffix: str) -> str | None:
     """The entry the first package relationship of a type ending in `suffix` names."""
     return next((_target(z, "", r.target) for r in rels.values() if r.type.endswith(suffix)), None)
-
-
-def _rels_of(part: str) -> str:
-    folder, base = posixpath.split(part)
-    return posixpath.join(folder, "_rels", base + ".rels")
 
 
 def _rel_id(attrs: dict[str, str]) -> str:
