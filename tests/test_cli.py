@@ -1,40 +1,23 @@
 """The command line: defaults, messages, exit codes, atomic and reproducible output."""
 from __future__ import annotations
 
+import argparse
 import errno
+import json
 import os
+import re
 import subprocess
 import sys
 
 import pytest
+from command import refused, run
 from workbooks import cached
 
 from xlbuild.build.request import axis
-from xlbuild.cli import main
+from xlbuild.cli import main, parser
 from xlbuild.core.errors import ParameterError
 from xlbuild.core.layout import MASS_SPRING as L
 from xlbuild.core.params import Params, check
-
-
-def run(tmp_path, *args):
-    return subprocess.run([sys.executable, "-m", "xlbuild", *args], cwd=tmp_path,
-                          capture_output=True, text=True, timeout=60)
-
-
-def refused(tmp_path, *args, names):
-    """Run xlbuild and check the refusal: exit 2, no stdout, one stderr line starting
-    'xlbuild: error: ' and naming `names`, an existing workbook and the folder untouched."""
-    existing = tmp_path / "mass_spring.xlsx"
-    existing.write_bytes(b"the teacher's earlier file")
-    before = sorted(f.name for f in tmp_path.iterdir())
-    r = run(tmp_path, *args)
-    assert r.returncode == 2, r.stderr
-    assert r.stdout == ""
-    lines = r.stderr.splitlines()
-    assert len(lines) == 1 and lines[0].startswith("xlbuild: error: ") and names in lines[0], r.stderr
-    assert existing.read_bytes() == b"the teacher's earlier file"
-    assert sorted(f.name for f in tmp_path.iterdir()) == before, "no temporary file left"
-    return lines[0]
 
 
 def test_default_build_is_figure2(tmp_path):
@@ -124,8 +107,7 @@ def test_read_only_folder_is_refused(tmp_path):
     ro.chmod(0o555)
     try:
         if os.access(ro, os.W_OK):  # root ignores the mode bits; sysfs refuses even root
-            if not os.path.isdir("/sys"):
-                pytest.skip("running as root and no /sys: no folder that root cannot write")
+            assert os.path.isdir("/sys"), "running as root: /sys is the folder root cannot write"
             refused(tmp_path, "-o", "/sys/x.xlsx", names="-o/--output")
             assert not os.path.exists("/sys/x.xlsx")
         else:
@@ -386,3 +368,110 @@ def test_a_value_no_scroll_bar_can_hold_is_kept_without_its_bar(tmp_path):
     assert cached(tmp_path / "x.xlsx")[L.name][L.cells["u0"]] == 1e-200
     assert L.cells["u0"] not in formulas_of(tmp_path / "x.xlsx")[L.name]
     assert L.cells["v0"] in formulas_of(tmp_path / "x.xlsx")[L.name]  # the other bars stay
+
+
+# --- the subcommands: argparse subparsers, a bare `xlbuild --m 5.1` still builds ---
+
+# every option of each parser, written here (not read from the parsers): an option added,
+# renamed or dropped fails test_each_parser_defines_the_options_listed_here until it is listed
+BUILD_OPTIONS = {"-h", "--help", "--m", "--c", "--k", "--u0", "--v0", "--dt", "--theta-v",
+                 "--theta-u", "--theta-t", "--time-scale", "--t-axis", "--u-axis", "--v-axis",
+                 "-o", "--output", "--macros", "--exercise", "--tasks", "--lang", "--version"}
+SUBCOMMANDS = {"class", "check"}
+COMMAND_OPTIONS = {
+    "class": {"-h", "--help", "-o", "--output", "--exercise", "--tasks", "--macros", "--seed",
+              "--config", "--lang"},
+    "check": {"-h", "--help", "--manifest", "--grades", "--format", "--assignment", "--feedback",
+              "--json", "--timeout"},
+}
+POSITIONALS = {"class": "ROSTER", "check": "PATH"}
+
+
+def _defined(p: argparse.ArgumentParser) -> set[str]:
+    """The option strings a parser defines."""
+    return {s for action in p._actions for s in action.option_strings}
+
+
+def _commands(p: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
+    """A parser's subcommands' parsers, by name."""
+    (action,) = [a for a in p._actions if isinstance(a, argparse._SubParsersAction)]
+    return dict(action.choices)
+
+
+def _documented(help_text: str) -> tuple[set[str], set[str]]:
+    """(the option strings, the subcommands) that argparse's --help lists: an option's line is
+    indented two spaces ('  -o PATH, --output PATH  where …'), a subcommand's four."""
+    options, commands = set(), set()
+    for line in help_text.splitlines():
+        if re.match(r"  -", line):
+            options |= {spelling.split(" ")[0] for spelling in line[2:].split("  ")[0].split(", ")}
+        elif m := re.match(r" {4}(\w+)(\s|$)", line):
+            commands.add(m.group(1))
+    return options, commands
+
+
+def test_each_parser_defines_the_options_listed_here():
+    top = parser()
+    assert _defined(top) == BUILD_OPTIONS
+    commands = _commands(top)
+    assert set(commands) == SUBCOMMANDS
+    for name, sub in commands.items():
+        sub.format_help()  # a subcommand's options are added when it is used
+        assert _defined(sub) == COMMAND_OPTIONS[name], name
+
+
+def test_help_lists_every_build_option_and_the_subcommands(tmp_path):
+    r = run(tmp_path, "--help")
+    assert r.returncode == 0 and r.stderr == "", r.stderr
+    options, commands = _documented(r.stdout)
+    assert options == BUILD_OPTIONS, options ^ BUILD_OPTIONS
+    assert commands == SUBCOMMANDS and "subcommands:" in r.stdout, commands
+
+
+@pytest.mark.parametrize("command", sorted(SUBCOMMANDS))
+def test_a_subcommands_help_lists_every_option_of_its_own(tmp_path, command):
+    r = run(tmp_path, command, "--help")
+    assert r.returncode == 0 and r.stderr == "", r.stderr
+    assert r.stdout.startswith(f"usage: xlbuild {command} ")
+    options, _ = _documented(r.stdout)
+    assert options == COMMAND_OPTIONS[command], options ^ COMMAND_OPTIONS[command]
+    assert re.search(rf"(?m)^positional arguments:\n  {POSITIONALS[command]} ", r.stdout), r.stdout
+    # the workbook's own options are not the subcommand's
+    assert not {"--m", "--dt", "--t-axis", "--version"} & options
+
+
+@pytest.mark.parametrize("args", [["--m", "5", "check", "x.xlsx"], ["--t-axis", "3", "check", "x.xlsx"],
+                                  ["--dt", "0.1", "class", "roster.csv", "-o", "set"]],
+                         ids=["--m before check", "--t-axis before check", "--dt before class"])
+def test_a_workbook_option_before_a_subcommand_is_refused(tmp_path, args):
+    """'xlbuild --m 5 check x.xlsx' would grade and ignore --m: refused in one line, exit 2."""
+    line = refused(tmp_path, *args, names=args[0])
+    assert "not of a subcommand" in line, line
+
+
+UNKNOWN = [(["foo"], "foo"), (["chek", "x.xlsx"], "chek"), (["--m", "5", "foo"], "foo")]
+
+
+@pytest.mark.parametrize("args,word", UNKNOWN, ids=[" ".join(a) for a, _ in UNKNOWN])
+def test_an_unknown_word_is_one_line_naming_it(tmp_path, args, word):
+    line = refused(tmp_path, *args, names=f"unrecognized arguments: {word}")
+    assert "invalid choice" not in line and "{" not in line, line  # not argparse's list of choices
+
+
+@pytest.mark.parametrize("args", [[], ["--exercise", "--macros"]], ids=["xlsx", "exercise xlsm"])
+def test_a_plain_build_imports_nothing_of_the_grading_or_the_classroom(tmp_path, args):
+    """Building a workbook (xlbuild.cli.main in a fresh interpreter) loads neither
+    xlbuild.grading nor xlbuild.classroom: their imports (LibreOffice's, the class set's) stay
+    out of the teacher's plain build."""
+    out = tmp_path / ("x.xlsm" if "--macros" in args else "x.xlsx")
+    code = ("import json, sys\nimport xlbuild.cli\n"
+            "code = xlbuild.cli.main(sys.argv[1:])\n"
+            "print(json.dumps([code, sorted(sys.modules)]))\n")
+    r = subprocess.run([sys.executable, "-c", code, *args, "-o", str(out)], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    code, modules = json.loads(r.stdout.splitlines()[-1])
+    assert code == 0 and out.is_file()
+    assert "xlbuild.build.workbook" in modules  # it did build, in this interpreter
+    loaded = [m for m in modules if m.split(".")[:2] in (["xlbuild", "grading"], ["xlbuild", "classroom"])]
+    assert loaded == [], loaded
