@@ -13,6 +13,7 @@ import threading
 import zipfile
 import zlib
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 import spreadsheets as ss
@@ -34,8 +35,11 @@ from spreadsheets import (
     render_png,
     require_programs,
     split_csv,
-    uno_python,
 )
+
+from xlbuild.core.errors import OfficeError
+from xlbuild.grading import office
+from xlbuild.grading.office import uno_python
 
 SHEETS = ["First", "Second Sheet", "Üñí (3)", "Empty"]
 BLUE, ORANGE = (0, 0, 255), (255, 128, 0)
@@ -283,11 +287,16 @@ def test_require_programs_names_the_package(monkeypatch, tmp_path):
         require_programs()
 
 
-def test_uno_python_imports_uno(monkeypatch, tmp_path):
+def test_uno_python_is_the_checkers_and_imports_uno(monkeypatch):
+    """The UNO helpers run under the Python xlbuild check finds (one lookup, not a copy); it
+    imports uno, and where no Python does, the error names the package to install."""
+    assert ss.uno_python is office.uno_python
     python = uno_python()
     assert subprocess.run([python, "-c", "import uno"], capture_output=True).returncode == 0
-    monkeypatch.setenv("XLBUILD_UNO_PYTHON", str(tmp_path / "no-python"))
-    with pytest.raises(RuntimeError, match="python3-uno"):
+    refuse = lambda cmd, **kw: subprocess.CompletedProcess(cmd, 1)  # every Python lacks uno
+    monkeypatch.setattr(office, "subprocess",
+                        SimpleNamespace(run=refuse, TimeoutExpired=subprocess.TimeoutExpired))
+    with pytest.raises(OfficeError, match="python3-uno"):
         uno_python()
 
 

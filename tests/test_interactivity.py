@@ -35,7 +35,6 @@ from spreadsheets import (
     render_png,
     require_programs,
     run_in_group,
-    uno_python,
 )
 from workbooks import table_span
 
@@ -44,6 +43,7 @@ from xlbuild.core import model
 from xlbuild.core.address import col_index, rc
 from xlbuild.core.layout import SHEETS
 from xlbuild.core.params import Params
+from xlbuild.grading.office import uno_python
 
 HERE = Path(__file__).resolve().parent
 TEMPLATES = HERE.parent / "templates"

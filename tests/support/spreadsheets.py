@@ -7,13 +7,21 @@ Tests import this module (``from spreadsheets import libreoffice_values``) to ch
   (its default: an .xlsx is *not* recalculated on load) or recalculated on load;
 - :func:`gnumeric_values` -- the same, computed by Gnumeric's ``ssconvert --recalc``;
 - :func:`render_png` -- the printed pages as PNGs, plus pixel counters for chart tests;
-- :func:`uno_python`, :func:`require_programs` -- the programs, or a clear error naming the
-  Debian package to install.  Nothing here skips a test: a missing program is a failure.
+- :func:`require_programs` -- the programs, or a clear error naming the Debian package to
+  install.  Nothing here skips a test: a missing program is a failure;
+- :func:`uno_python` -- the Python that has ``uno``, for the UNO helpers (tests/support/uno_*.py):
+  xlbuild's own lookup (xlbuild.grading.office), the one the checker runs its worker under, not
+  a copy of it; named here too for the harness modules that import it from this one.
 
 A cell value is ``None`` (empty), ``float`` (number), ``bool``, ``str`` (text, and in LibreOffice
 dates and times, which its CSV writes as text) or :class:`CellError` (an error such as ``"#N/A"``,
 a ``str`` subclass, so ``value == "#N/A"`` works).  Rows run from A1 to the last non-empty row
 and column, padded with ``None`` to a rectangle; an empty sheet gives ``[]``.
+
+This harness is the reference the product is checked against (``xlbuild check`` reads
+LibreOffice's results too, through xlbuild.grading.office), so it reads the programs' results
+with its own code: its :class:`CellError` is its own, not the checker's, and shares nothing with
+what it checks.  Which Python has ``uno`` is no result to check, so that lookup is xlbuild's.
 
 The programs' output on stdout/stderr is checked line by line: anything not on the documented
 allow-lists below fails the call with :class:`SpreadsheetProgramError`; :data:`LAST_RUN` keeps
@@ -40,6 +48,8 @@ import zlib
 from dataclasses import dataclass
 from pathlib import Path
 from urllib.parse import unquote
+
+from xlbuild.grading.office import uno_python  # noqa: F401  (see the module's docstring)
 
 REPO = Path(__file__).resolve().parents[2]
 RENDER_DIR = REPO / "build" / "renders"
@@ -109,7 +119,8 @@ Rows = list[list]
 
 
 class CellError(str):
-    """An error value (``#DIV/0!``, ``#N/A``, LibreOffice's ``Err:502`` ...), distinct from text."""
+    """An error value (``#DIV/0!``, ``#N/A``, LibreOffice's ``Err:502`` ...), distinct from text,
+    as this harness reads it; the reference's own, apart from the checker's (module docstring)."""
 
     def __repr__(self) -> str:
         return f"CellError({str(self)!r})"
@@ -190,23 +201,6 @@ def processes_mentioning(text: str, kill: bool = False) -> list[int]:
             except (OSError, ProcessLookupError):
                 pass
     return found
-
-
-def uno_python() -> str:
-    """Path of a Python that can ``import uno`` (Debian's /usr/bin/python3 with python3-uno)."""
-    candidate = os.environ.get("XLBUILD_UNO_PYTHON", "/usr/bin/python3")
-    if not _imports_uno(candidate):
-        raise RuntimeError(f"{candidate} cannot 'import uno': apt-get install python3-uno "
-                           "(or set XLBUILD_UNO_PYTHON to a Python that has it)")
-    return candidate
-
-
-@functools.cache
-def _imports_uno(python: str) -> bool:
-    if not os.access(python, os.X_OK):
-        return False
-    run = subprocess.run([python, "-c", "import uno"], capture_output=True, timeout=60)
-    return run.returncode == 0
 
 
 # -- running the programs --------------------------------------------------------------------
