@@ -16,13 +16,13 @@ from pathlib import Path
 
 import openpyxl
 import pytest
+from audit import FORMATS, validate
 from batch import gnumeric_batch, libreoffice_batch
+from command import refused, run
 from opc_check import check_package
+from recalculated import differences_from_cache, error_cells
 from spreadsheets import cell, require_programs, stored_values
 from students import MISTAKES, STUDENTS, model_student, write
-from test_cli import refused, run
-from test_openxml_audit import FORMATS, _validate
-from test_sweep import differences_from_cache, error_cells
 
 from xlbuild.build import exercise, workbook
 from xlbuild.core import model
@@ -272,7 +272,7 @@ def test_the_leak_search_finds_a_leak(books):
 @pytest.mark.parametrize("file_format", [f.value for f in FORMATS])
 def test_exercise_passes_the_validator_and_the_package_checks(books, file_format):
     check_package(books["empty"])
-    is_valid, findings, _ = _validate((str(books["empty"]), file_format, 0))
+    is_valid, findings, _ = validate((str(books["empty"]), file_format, 0))
     assert findings == [] and is_valid, findings
 
 
@@ -302,7 +302,8 @@ def test_exercise_macro_moves_the_time_and_holds_no_formula(tmp_path):
     import subprocess
 
     from oletools.olevba import VBA_Parser
-    from spreadsheets import uno_python
+
+    from xlbuild.grading.office import uno_python
 
     r = run(tmp_path, "--exercise", "--tasks", "SPRING", "--macros")
     assert r.returncode == 0, r.stderr
@@ -321,9 +322,9 @@ def test_exercise_macro_moves_the_time_and_holds_no_formula(tmp_path):
     refs = [f"{MS.name}!{helper}", f"{MS.name}!{MS.cells['time']}",
             f"{MS.name}!{TAB.cell('t', TAB.rows - 1)}"]
     url = "vnd.sun.star.script:VBAProject.Animation.Animate?language=Basic&location=document"
-    out = subprocess.run([uno_python(), str(Path(__file__).parent / "support" / "uno_run_macro.py"), str(path), url,
-                          str(tmp_path / "profile"), json.dumps(refs)], capture_output=True, text=True,
-                         timeout=300)
+    script = Path(__file__).parent / "support" / "uno_run_macro.py"
+    out = subprocess.run([uno_python(), str(script), str(path), url, str(tmp_path / "profile"),
+                          json.dumps(refs)], capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr[-3000:]
     got = json.loads(out.stdout.strip().splitlines()[-1])
     assert got[refs[0]] == TAB.rows - 1

@@ -189,7 +189,8 @@ def test_feedback_text_names_the_wrong_cell_and_the_mistake():
     assert f"V, the velocity v(t): the first wrong cell is MassSpring!D14: {WHY_V}." in text
     assert "- U, the displacement u(t): right." in text and "OMEGA_ALPHA" in text
     assert "About the file" not in text
-    hostile = feedback.feedback_text(Graded(Path("x.xlsx"), Student("e", CONTROL), HOSTILE.tasks, HOSTILE.flags))
+    hostile = feedback.feedback_text(Graded(Path("x.xlsx"), Student("e", CONTROL), HOSTILE.tasks,
+                                            HOSTILE.flags))
     assert "Hello Eve?[2J? Evil?," in hostile and "the file's id is s1's?[2J" in hostile
     assert all(c.isprintable() for line in hostile.splitlines() for c in line)
     assert "\x1b" not in hostile and "\r" not in hostile and "\u202e" not in hostile

@@ -8,19 +8,18 @@ from __future__ import annotations
 
 import csv
 import re
-import subprocess
-import sys
 import tomllib
 import zipfile
 from pathlib import Path
 
 import pytest
 from batch import gnumeric_batch, libreoffice_batch
+from command import run
 from opc_check import check_package
+from recalculated import differences_from_cache, error_cells
+from shown import PLACEHOLDER, pattern, shown_texts, stray_texts, strings
 from spreadsheets import cell, stored_values
 from students import model_student, write
-from test_sweep import differences_from_cache, error_cells
-from test_texts import REFERENCES, _strings, shown_texts
 from text_fit import cut_texts
 from workbooks import in_every_language
 
@@ -34,7 +33,6 @@ from xlbuild.grading import check, feedback
 
 TEMPLATES = Path(__file__).resolve().parents[1] / "templates"
 LANG_DIR = TEMPLATES / "lang"
-PLACEHOLDER = re.compile(r"\{[A-Za-z_0-9]*\}")
 
 
 def _load(lang: str) -> dict:
@@ -137,12 +135,7 @@ def _patterns(lang: str) -> list[re.Pattern]:
     for name in ("layout.toml", "controls.toml"):
         with open(TEMPLATES / name, "rb") as f:
             sources.append(tomllib.load(f))
-    out = []
-    for source in sources:
-        for s in _strings(source):
-            parts = PLACEHOLDER.split(s)
-            out.append(re.compile(".*".join(re.escape(p) for p in parts), re.S))
-    return out
+    return [pattern(s) for source in sources for s in strings(source)]
 
 
 @pytest.mark.parametrize("kind", [*KINDS, "class"])
@@ -150,9 +143,7 @@ def _patterns(lang: str) -> list[re.Pattern]:
 def test_every_text_shown_is_the_languages(books, lang, kind):
     """Fully translated: each text of the package (cells, formulas' strings, chart titles and
     series, alternative texts) is one of its language's, or a language-free symbol."""
-    patterns = _patterns(lang)
-    stray = sorted(t for t in shown_texts(books[lang, kind])
-                   if t.strip() and not REFERENCES.fullmatch(t) and not any(p.fullmatch(t) for p in patterns))
+    stray = stray_texts(books[lang, kind], _patterns(lang))
     assert not stray, stray
 
 
@@ -281,13 +272,8 @@ def test_check_grades_a_file_in_any_language(tmp_path):
 
 # -- choosing the language ------------------------------------------------------------------------
 
-def _run(cwd: Path, *args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "xlbuild", *args], cwd=cwd, capture_output=True,
-                          text=True, timeout=120)
-
-
 def test_lang_option_writes_the_language(tmp_path):
-    r = _run(tmp_path, "--lang", "FR", "--exercise", "-o", "fr.xlsx")
+    r = run(tmp_path, "--lang", "FR", "--exercise", "-o", "fr.xlsx")
     assert r.returncode == 0, r.stderr
     assert flat(_load("fr"))["tasks.title"] in shown_texts(tmp_path / "fr.xlsx")
 
@@ -295,7 +281,7 @@ def test_lang_option_writes_the_language(tmp_path):
 @pytest.mark.parametrize("args", [("--lang", "xx"), ("--lang", "english"), ("--lang", ""),
                                   ("--lang", "de", "--lang", "fr")])
 def test_a_bad_lang_is_one_line_exit_2_and_no_file(tmp_path, args):
-    r = _run(tmp_path, *args, "-o", "out.xlsx")
+    r = run(tmp_path, *args, "-o", "out.xlsx")
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert "--lang" in r.stderr and not (tmp_path / "out.xlsx").exists()
 
@@ -303,7 +289,7 @@ def test_a_bad_lang_is_one_line_exit_2_and_no_file(tmp_path, args):
 def test_a_rosters_lang_column_chooses_each_students_language(tmp_path):
     roster = tmp_path / "roster.csv"
     roster.write_text("id,name,lang\ns1,Ana Silva,PT\ns2,Max Muster, de \ns3,Jo Bloggs,\n", encoding="utf-8")
-    r = _run(tmp_path, "class", str(roster), "-o", "set", "--lang", "es")
+    r = run(tmp_path, "class", str(roster), "-o", "set", "--lang", "es")
     assert r.returncode == 0, r.stderr
     with open(tmp_path / "set" / manifest.MANIFEST, encoding="utf-8-sig") as f:
         rows = {row["id"]: row for row in csv.DictReader(f)}
@@ -318,7 +304,7 @@ def test_a_rosters_lang_column_chooses_each_students_language(tmp_path):
 def test_a_bad_lang_in_a_roster_names_its_row(tmp_path):
     roster = tmp_path / "roster.csv"
     roster.write_text("id,name,lang\ns1,Ana,pt\ns2,Bo,klingon\n", encoding="utf-8")
-    r = _run(tmp_path, "class", str(roster), "-o", "set")
+    r = run(tmp_path, "class", str(roster), "-o", "set")
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert "roster row 3 (id 's2')" in r.stderr and "column lang" in r.stderr
     assert not (tmp_path / "set").exists()

@@ -25,13 +25,14 @@ import pytest
 from batch import libreoffice_batch
 from charts_xml import charts
 from oletools.olevba import VBA_Parser
-from spreadsheets import cell, require_programs, stored_values, uno_python
-from test_sweep import differences_from_cache, error_cells
+from recalculated import differences_from_cache, error_cells
+from spreadsheets import cell, require_programs, stored_values
 
 from xlbuild.build import workbook
 from xlbuild.core import layout
 from xlbuild.core.address import col_name, offset
 from xlbuild.core.params import Params
+from xlbuild.grading.office import uno_python
 
 ROOT = Path(__file__).resolve().parents[1]
 MS, TS = layout.MASS_SPRING, layout.SHEETS["time_state"]
@@ -272,9 +273,9 @@ def test_short_table_macro_runs_to_its_last_row(changed, tmp_path):
     path = changed["short"][1]["figure3.xlsm"][0]
     ms, ts = (f"{MS.name}!", f"{TS.name}!")
     refs = [ms + "B13:D313", ms + "F13:F314", ms + "H13:I313", ts + "A13:C313", ts + "E13:G313", ms + "C9"]
-    run = subprocess.run([uno_python(), str(ROOT / "tests" / "support" / "uno_run_macro.py"), str(path), MACRO,
-                          str(tmp_path / "profile"), json.dumps(refs)],
-                         capture_output=True, text=True, timeout=300)
+    script = ROOT / "tests" / "support" / "uno_run_macro.py"
+    run = subprocess.run([uno_python(), str(script), str(path), MACRO, str(tmp_path / "profile"),
+                          json.dumps(refs)], capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stderr[-3000:]
     got = json.loads(run.stdout.strip().splitlines()[-1])
     table = got[ms + "B13:D313"]

@@ -25,7 +25,8 @@ import numpy as np
 import openpyxl
 import pytest
 from batch import gnumeric_batch, libreoffice_batch
-from spreadsheets import CellError, cell, require_programs, stored_values
+from recalculated import differences, error_cells
+from spreadsheets import cell, require_programs, stored_values
 from workbooks import formulas_rows, recalculate
 
 from xlbuild.build.workbook import save
@@ -354,23 +355,6 @@ def test_without_damping_euler_energy_explodes_and_euler_cromer_stays_within_20_
 
 # -- no error cell, ever ---------------------------------------------------------------------------
 
-def error_cells(sheets) -> list[str]:
-    """Cells holding an error, but the deliberate #N/A gaps of the animation columns (their
-    formulas end in NA(): MassSpring's and TimeState's, none on Numerics)."""
-    gaps = {(MS.name, MS.tables["table"].columns[n]) for n in ("anim_u", "anim_state_u", "anim_state_v")}
-    ts = SHEETS["time_state"]
-    gaps |= {(ts.name, ts.tables["table"].columns[n]) for n in ("anim_x", "anim_y", "anim_z")}
-    bad = []
-    for sheet, rows in sheets.items():
-        for r, row in enumerate(rows):
-            for c, v in enumerate(row):
-                if isinstance(v, CellError):
-                    col = openpyxl.utils.get_column_letter(c + 1)
-                    if not (v == "#N/A" and (sheet, col) in gaps):
-                        bad.append(f"{sheet}!{col}{r + 1}={v}")
-    return bad
-
-
 @pytest.mark.parametrize("case,program", pairs([*LARGEST, "bar's smallest Δt", "bar's largest Δt"])
                          + [(c, "LibreOffice") for c in BAR_ENDS])
 def test_no_error_cell_at_the_largest_omega_dt_and_at_the_bar_ends(books, formulas_values, case, program):
@@ -448,6 +432,18 @@ def test_a_formula_using_each_name_recalculates_in_libreoffice(books):
 
 # -- the cache --------------------------------------------------------------------------------------
 
+def _near(scales: dict[str, np.ndarray], summary_scale: dict[str, float]):
+    """The rule for a number of Numerics: within TOLERANCE of its row's scale in the table's
+    columns, of the u's for the largest |error| cells, of itself elsewhere."""
+    def close(row: int, col: str, have: float, want: float) -> bool:
+        if FIRST <= row < FIRST + ROWS and col in scales:
+            scale = scales[col][row - FIRST]
+        else:
+            scale = summary_scale.get(f"{col}{row}", abs(want))
+        return abs(have - want) <= TOLERANCE * scale or have == want
+    return close
+
+
 @pytest.mark.parametrize("program", ["LibreOffice", "Gnumeric"])
 def test_every_cached_value_of_numerics_is_what_the_programs_compute(books, program):
     """Each cell of Numerics as stored in the file equals the program's: text exactly, numbers
@@ -458,23 +454,5 @@ def test_every_cached_value_of_numerics_is_what_the_programs_compute(books, prog
         ref = reference(got, CASES[case])
         scales = {COL[n]: s for n, s in ref.scales.items()}
         summary_scale = {N.cells[f"max_error_{n}"]: ref.scales[f"{n}_error"][-1] for n in METHODS}
-        bad = []
-        for r, row in enumerate(stored):
-            for c, want in enumerate(row):
-                have = got[r][c] if r < len(got) and c < len(got[r]) else None
-                col = openpyxl.utils.get_column_letter(c + 1)
-                where = f"{col}{r + 1}"
-                if isinstance(want, float) and not isinstance(want, bool):
-                    if FIRST <= r + 1 < FIRST + ROWS and col in scales:
-                        scale = scales[col][r + 1 - FIRST]
-                    else:
-                        scale = summary_scale.get(where, abs(want))
-                    ok = isinstance(have, float) and (abs(have - want) <= TOLERANCE * scale
-                                                     or have == want)
-                elif want in (None, ""):
-                    ok = have in (None, "")
-                else:
-                    ok = have == want
-                if not ok:
-                    bad.append(f"{where}: {program} {have!r}, cached {want!r}")
+        bad = differences(got, stored, _near(scales, summary_scale), program)
         assert not bad, (case, bad[:5])

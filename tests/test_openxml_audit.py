@@ -27,16 +27,16 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import pytest
+from audit import FORMATS, NO_FINDINGS, validate
 from cases import CASES
-from openxml_audit import FileFormat, OpenXmlValidator
-from test_excel_form import SHEETS, Book, X, q, read_sheet
+from excel_parts import Book, X, q, read_sheet
+from openxml_audit import FileFormat
 
 from xlbuild.build.workbook import save
 from xlbuild.classroom import classset
 from xlbuild.core.params import Params
 from xlbuild.core.tasks import TASKS
 
-FORMATS = (FileFormat.MICROSOFT_365, FileFormat.OFFICE_2010)
 # id -> (Params keywords, suffix): the .xlsx and the .xlsm of figure 2, every damping regime,
 # ranges widened from the CLI, unusual TimeState angles, and values that get no scroll bar.
 VARIANTS = {
@@ -62,15 +62,6 @@ CLASS_VARIANTS = {
 # every language's workbooks (issue 16), as a class set writes them: id -> (lang, tasks)
 LANG_VARIANTS = {f"{lang}-{kind}.xlsm": (lang, tasks) for lang in ("pt", "es", "fr", "de")
                  for kind, tasks in (("finished", None), ("exercise", tuple(t.name for t in TASKS)))}
-NO_FINDINGS = "expected to open cleanly (no findings)"
-
-
-def _validate(job: tuple[str, str, int]) -> tuple[bool, list[str], list[str]]:
-    """(is_valid, every finding as printed, the part each names) of one file in one format."""
-    path, file_format, max_errors = job
-    result = OpenXmlValidator(file_format=FileFormat(file_format),
-                              max_errors=max_errors).validate(path)
-    return result.is_valid, [str(e) for e in result.errors], [e.part_uri for e in result.errors]
 
 
 def _rezip(src: Path, dest: Path, edits: dict[str, Callable[[str], str]]) -> Path:
@@ -146,7 +137,7 @@ def audit(built) -> dict[tuple[str, str, int], tuple[bool, list[str], list[str]]
     jobs += [("broken-both", FileFormat.MICROSOFT_365.value, m) for m in (0, 1)]
     workers = max(1, min(4, os.cpu_count() or 1))
     with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
-        results = pool.map(_validate, [(str(built[n]), f, m) for n, f, m in jobs])
+        results = pool.map(validate, [(str(built[n]), f, m) for n, f, m in jobs])
         return dict(zip(jobs, results))
 
 
@@ -160,10 +151,10 @@ def test_every_variant_has_no_finding(audit, variant, file_format):
 
 
 def _bars(path: Path) -> dict[str, list[str]]:
-    """Sheet -> the <x:Max> of each of its VML scroll bars."""
+    """Sheet -> the <x:Max> of each of its VML scroll bars, for every sheet of the package."""
     book = Book.read(path)
     return {s: [c.client.findtext(q(X, "Max")) for c in read_sheet(book, s).controls
-                if c.kind == "Scroll"] for s in SHEETS}
+                if c.kind == "Scroll"] for s in book.sheets()}
 
 
 def test_the_variants_are_what_they_claim(built):
@@ -188,7 +179,7 @@ def test_the_variants_are_what_they_claim(built):
         book = Book.read(built[name])
         workbook = next(t for kind, t in book.rels("").values() if kind == "officeDocument")
         has_vba = any(kind == "vbaProject" for kind, _ in book.rels(workbook).values())
-        buttons = sum(c.kind == "Button" for s in SHEETS for c in read_sheet(book, s).controls)
+        buttons = sum(c.kind == "Button" for s in book.sheets() for c in read_sheet(book, s).controls)
         assert (has_vba, buttons) == ((True, 1) if suffix == ".xlsm" else (False, 0)), name
 
 

@@ -17,7 +17,7 @@ for a subset, by `formulas`, and read as stored. In each:
   time column's last-bit rounding to the motion;
 - the regime label is the exact one (c² − 4mk's exact sign; critically damped within the band
   |c² − 4mk| ≤ 1e-12·4mk, where double and extended precision disagree on the sign);
-- every cell equals the value cached in the file.
+- every cell equals the value cached in the file (tests/support/recalculated.py says how near).
 
 The worst errors are written to build/sweep_report.txt (the closing note of issue 9 quotes it).
 """
@@ -31,7 +31,8 @@ from pathlib import Path
 import exact
 import pytest
 from batch import gnumeric_batch, libreoffice_batch
-from spreadsheets import CellError, cell, require_programs, stored_values
+from recalculated import TOLERANCE, differences_from_cache, error_cells, omega0
+from spreadsheets import cell, require_programs, stored_values
 from sweep_cases import REPRODUCERS, SWEEP
 from workbooks import formulas_rows, recalculate
 
@@ -41,14 +42,10 @@ from xlbuild.core.layout import SHEETS
 from xlbuild.core.params import Params
 from xlbuild.core.texts import EN
 
-TOLERANCE = 1e-9
 BAND = Fraction("1e-12")  # the sheet's critical band, restated (README: formulas in every regime)
 REPORT = Path(__file__).resolve().parents[1] / "build" / "sweep_report.txt"
-TS = SHEETS["time_state"]
-TAB, TS_TAB = MS.tables["table"], TS.tables["table"]
-# the deliberate #N/A gaps: the animation columns of both tables
-NA_COLUMNS = {(MS.name, TAB.columns[n]) for n in ("anim_u", "anim_state_u", "anim_state_v")} | {
-    (TS.name, TS_TAB.columns[n]) for n in ("anim_x", "anim_y", "anim_z")}
+TS, NUM = SHEETS["time_state"], SHEETS["numerics"]
+TAB = MS.tables["table"]
 # which cases `formulas` recalculates too (~9 s each): the reproducers of the precision and regime
 # bugs and the hardest corners (test_formulas_engine.py covers the ordinary regimes)
 FORMULAS_CASES = [*list(REPRODUCERS)[:5], "critical-1e-15 m=1000 k=0.001",
@@ -123,109 +120,6 @@ def errors_against_exact(rows, ref: Reference, regime: str) -> dict[str, float]:
         out[ref_cell] = abs(got - want) / (want if ref_cell == MS.cells["alpha"] and want
                                             else omega0(ref.p))
     return out
-
-
-def omega0(p: dict) -> float:
-    """√(k/m): the scale of ω and β, which range over [0, ω₀] near critical damping."""
-    return math.sqrt(p["k"] / p["m"])
-
-
-def error_cells(rows) -> list[str]:
-    """Cells showing an error other than a deliberate #N/A gap."""
-    bad = []
-    for sheet, grid in rows.items():
-        for r, row in enumerate(grid):
-            for c, v in enumerate(row):
-                if isinstance(v, CellError):
-                    col = _col(c)
-                    if not (v == "#N/A" and (sheet, col) in NA_COLUMNS):
-                        bad.append(f"{sheet}!{col}{r + 1}={v}")
-    return bad
-
-
-def col_index(name: str) -> int:
-    """'A' -> 0, the inverse of _col."""
-    index = 0
-    for ch in name:
-        index = index * 26 + ord(ch) - 64
-    return index - 1
-
-
-def _col(index: int) -> str:
-    name, index = "", index + 1
-    while index:
-        index, r = divmod(index - 1, 26)
-        name = chr(65 + r) + name
-    return name
-
-
-# The spring's x column holds ±Sx/2, about 0 when the spring is drawn straight (θ = ±90°, where
-# S·cos θ is 9e-17 in double and -4e-20 in extended precision): its scale is S/2 regardless.
-SPRING = MS.constants["spring"]
-COLUMN_FLOOR = {(MS.name, MS.tables["vertices"].columns["x"]): SPRING["S"] / 2}
-# ω, β and the period are ill-conditioned near critical damping (see the module's docstring):
-# ω and β are compared on the scale ω₀, the period as the frequency 2π/T on the same scale.
-FREQUENCIES = {MS.cells["omega"], MS.cells["beta"]}
-PERIOD = MS.cells["period"]
-# Numerics (issue 15): each method's error column, and its largest |error| (M5:O5), is the
-# difference of two nearly equal u's, the method's and MassSpring's exact u (column B). A last-bit
-# difference of the exact u between programs is ~1e-16 of u, and RK4's error can itself be 1e-10
-# of u (over- and critically damped): measured on its own scale, the u's rounding would be
-# charged to the error. So those cells are measured on the scale of the u's they subtract. The
-# energy drifts (M6:O6) share columns with RK4's stages: quotients, measured relative to themselves.
-NUM = SHEETS["numerics"]
-NUM_TAB = NUM.tables["table"]
-METHODS = ("euler", "euler_cromer", "rk4")
-ERROR_OF = {NUM_TAB.columns[f"{n}_error"]: (NUM_TAB.columns[f"{n}_u"], NUM_TAB.columns["exact"])
-            for n in METHODS}
-SUMMARY_ERROR = {NUM.cells[f"max_error_{n}"]: NUM_TAB.columns[f"{n}_error"] for n in METHODS}
-DRIFTS = {NUM.cells[f"drift_{n}"] for n in METHODS}
-
-
-def numerics_scale(ref: str, scales: dict[int, float]) -> float:
-    """The scale of a number on Numerics (column index -> the column's scale in `scales`): its
-    column's, but an error's (and a largest |error|'s) is that of the u's it subtracts."""
-    col = SUMMARY_ERROR.get(ref, ref.rstrip("0123456789"))
-    if col in ERROR_OF:
-        return max(scales.get(col_index(c), 0.0) for c in (col, *ERROR_OF[col]))
-    return scales.get(col_index(col), 0.0)
-
-
-def differences_from_cache(rows, stored, p: dict) -> list[str]:
-    """Cells whose value differs from the one cached in the file (numbers: beyond 1e-9 of the
-    column's scale among the cached values)."""
-    bad = []
-    w0 = omega0(p)
-    for sheet, grid in stored.items():
-        scales: dict[int, float] = {}
-        for row in grid:
-            for c, v in enumerate(row):
-                if isinstance(v, float):
-                    scales[c] = max(scales.get(c, COLUMN_FLOOR.get((sheet, _col(c)), 0.0)), abs(v))
-        got_grid = rows[sheet]
-        for r, row in enumerate(grid):
-            for c, want in enumerate(row):
-                got = got_grid[r][c] if r < len(got_grid) and c < len(got_grid[r]) else None
-                where = f"{sheet}!{_col(c)}{r + 1}"
-                ref = f"{_col(c)}{r + 1}"
-                if isinstance(want, CellError) or isinstance(got, CellError):
-                    ok = str(got) == str(want)
-                elif sheet == MS.name and ref in FREQUENCIES and isinstance(want, float):
-                    ok = isinstance(got, float) and abs(got - want) <= TOLERANCE * w0
-                elif sheet == MS.name and ref == PERIOD and isinstance(want, float):
-                    ok = isinstance(got, float) and abs(2 * math.pi * (1 / got - 1 / want)) <= TOLERANCE * w0
-                elif sheet == NUM.name and ref in DRIFTS and isinstance(want, float):
-                    ok = isinstance(got, (int, float)) and abs(got - want) <= TOLERANCE * abs(want)
-                elif isinstance(want, float):
-                    scale = numerics_scale(ref, scales) if sheet == NUM.name else scales[c]
-                    ok = isinstance(got, (int, float)) and abs(got - want) <= TOLERANCE * scale
-                elif want in (None, ""):
-                    ok = got in (None, "")
-                else:
-                    ok = got == want
-                if not ok:
-                    bad.append(f"{where}: program {got!r}, cached {want!r}")
-    return bad
 
 
 @pytest.fixture(scope="module")

@@ -9,8 +9,6 @@ from __future__ import annotations
 
 import math
 import re
-import subprocess
-import sys
 import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
@@ -19,6 +17,7 @@ import numpy as np
 import openpyxl
 import pytest
 import spreadsheets as ss
+from command import run
 from workbooks import TABLE_ROWS, build, formulas_of, recalculate, table_span
 
 from xlbuild.build.charts import BLUE, ORANGE
@@ -444,11 +443,6 @@ def test_chart_renders_the_helix_and_at_000_the_time_displacement_curve(workbook
 
 
 # -- the command line and the parameters --------------------------------------------------------
-
-def run(tmp_path, *args):
-    return subprocess.run([sys.executable, "-m", "xlbuild", *args], cwd=tmp_path,
-                          capture_output=True, text=True, timeout=60)
-
 
 def test_cli_angles_and_time_scale(tmp_path):
     r = run(tmp_path, "--theta-v", "30", "--theta-u", "-45", "--theta-t", "400",
