@@ -1,6 +1,7 @@
 """Render the README's pictures as LibreOffice draws them, into docs/: the charts of sheet 1
-for the default workbook and the paper's parameter studies (figures 13–15), the parameter block
-with its scroll bars, and sheet 2 (the default oblique view and the 0/0/0 view).
+for the default workbook and the paper's parameter studies (figures 13–15, and an over-damped
+case), the parameter block with its scroll bars, and sheet 2 (the default oblique view and the
+0/0/0 view).
 
 Run: python scripts/render_docs.py   (needs soffice, pdftoppm and ImageMagick's convert)
 """
@@ -12,25 +13,17 @@ import tempfile
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO / "tests"))
+sys.path.insert(0, str(REPO / "tests" / "support"))
 
 from spreadsheets import render_png  # noqa: E402  the test harness: one way to render
 
 from xlbuild.build.workbook import save  # noqa: E402
 from xlbuild.core.params import Params  # noqa: E402
+from xlbuild.core.studies import studies  # noqa: E402
 
-FIG2 = dict(m=5.1, c=2.3, k=250, u0=1.9, v0=1.6)
-STUDIES = {
-    "default": FIG2,
-    "figure13a_k8": dict(FIG2, k=8),
-    "figure13b_k37": dict(FIG2, k=37),
-    "figure14a_c0.3": dict(FIG2, c=0.3),
-    "figure14b_c0": dict(FIG2, c=0),
-    "figure15a_u0pos_v0zero": dict(FIG2, u0=1.9, v0=0),
-    "figure15b_u0neg_v0pos": dict(FIG2, u0=-1.9, v0=6),
-    "overdamped_c3sqrtmk": dict(FIG2, c=3 * (5.1 * 250) ** 0.5),
-    "time_state_000": dict(FIG2, theta_v=0, theta_u=0, theta_t=0),
-}
+# the default workbook (figure 2), the parameter studies (templates/studies.toml), and the
+# default with TimeState's angles at 0
+STUDIES = {"default": {}, **studies(), "time_state_000": dict(theta_v=0, theta_u=0, theta_t=0)}
 CHARTS_FROM = 0.51  # sheet 1's charts start this far across the printed page (column U)
 
 

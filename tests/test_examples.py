@@ -8,6 +8,7 @@ from pathlib import Path
 from workbooks import cached
 
 from xlbuild.core.layout import MASS_SPRING as L
+from xlbuild.core.studies import studies
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
@@ -20,9 +21,13 @@ def test_figure3_example(tmp_path):
 
 
 def test_parameter_studies_example(tmp_path):
+    """One workbook per study of templates/studies.toml, named after it, holding its inputs (the
+    captions' k = 8 of figure 13 (a) and c = 0 of 14 (b); test_paper_figures.py checks the rest
+    of the list against the paper)."""
     subprocess.run([sys.executable, str(EXAMPLES / "parameter_studies.py"), str(tmp_path)],
                    check=True, capture_output=True, timeout=120)
     books = sorted(p.name for p in tmp_path.glob("*.xlsx"))
-    assert len(books) == 6 and books[0].startswith("figure13a")
-    assert cached(tmp_path / "figure13a_stiffness_k8.xlsx")[L.name][L.cells["k"]] == 8
-    assert cached(tmp_path / "figure14b_no_damping_c0.xlsx")[L.name][L.cells["c"]] == 0
+    assert books == sorted(f"{name}.xlsx" for name in studies())
+    assert len(books) == 7 and books[0].startswith("figure13a")
+    assert cached(tmp_path / "figure13a_k8.xlsx")[L.name][L.cells["k"]] == 8
+    assert cached(tmp_path / "figure14b_c0.xlsx")[L.name][L.cells["c"]] == 0

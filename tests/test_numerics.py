@@ -25,6 +25,7 @@ import numpy as np
 import openpyxl
 import pytest
 from batch import gnumeric_batch, libreoffice_batch
+from cases import FIG2, FIG3  # the paper's, tests/data/figures.toml
 from recalculated import differences, error_cells
 from spreadsheets import cell, require_programs, stored_values
 from workbooks import formulas_rows, recalculate
@@ -46,8 +47,6 @@ CAP = 1e100  # issue 15, item 5: each step kept within ±1E+100 (the sheet's MAX
 TOLERANCE = 1e-9  # of the scale a value's rounding is measured on (see Reference.scales)
 BAR = {"min": 0.0005, "max": 0.5, "scale": 2000}  # templates/controls.toml [numerics.dt], restated
 
-FIG2 = dict(m=5.1, c=2.3, k=250, u0=1.9, v0=1.6, dt=0.04)  # paper/figures.toml
-FIG3 = dict(m=1.9, c=0.4, k=51, u0=5, v0=1.6, dt=0.04)
 CASES = {
     "figure 2": FIG2,
     "figure 2 dt=0.02": dict(FIG2, dt=0.02),

@@ -1,7 +1,9 @@
 """The numbers printed in the paper's figures 2, 3, 9 and 11 (tests/data/figures.toml), as the
-workbook built from the figures' inputs shows them."""
+workbook built from the figures' inputs shows them; and the parameter studies of figures 13-15
+as their captions give them."""
 from __future__ import annotations
 
+import re
 import tomllib
 from pathlib import Path
 
@@ -10,6 +12,7 @@ from workbooks import build, cached, recalculate
 
 from xlbuild.core import model
 from xlbuild.core.layout import MASS_SPRING as L
+from xlbuild.core.studies import studies
 
 FIGURES = tomllib.loads((Path(__file__).parent / "data" / "figures.toml").read_text())
 
@@ -73,3 +76,37 @@ def test_spring_geometry_sheet(engine, fig):
             gx = got.get(vert.cell("x", j), 0.0)
             assert shows(float(gx), x, f["digits"]), (j, gx)
             assert shows(float(got[vert.cell("y", j)]), y, f["digits"]), j
+
+
+# Section 5's captions (../shared/paper/mass-spring-spreadsheet-paper.txt), restated: "Figure 13 –
+# Influence of k: (a) k=8 (b) k=37.", "Figure 14 – Influence of c: (a) c=0.3 (b) c=0.",
+# "Figure 15: Influence of u0 and v0: (a) u0 > 0 and v0 = 0 (b) u0 < 0 and v0 > 0."
+# panel -> (the inputs its caption names, whether a study's values are the caption's)
+CAPTIONS = {
+    "13a": ({"k"}, lambda p: p["k"] == 8),
+    "13b": ({"k"}, lambda p: p["k"] == 37),
+    "14a": ({"c"}, lambda p: p["c"] == 0.3),
+    "14b": ({"c"}, lambda p: p["c"] == 0),
+    "15a": ({"u0", "v0"}, lambda p: p["u0"] > 0 and p["v0"] == 0),
+    "15b": ({"u0", "v0"}, lambda p: p["u0"] < 0 and p["v0"] > 0),
+}
+
+
+def test_the_parameter_studies_are_the_papers():
+    """templates/studies.toml, which the example, the docs' pictures and the tests read: one
+    study per panel of figures 13-15, each figure 2's inputs with only what its caption names
+    changed, to the caption's values; and one over-damped study (c² > 4mk: section 2's "for high
+    values of c there is no oscillation") of figure 2's m, k, u0 and v0."""
+    fig2 = {n: v for n, v in FIGURES["figure2"]["inputs"].items() if n != "dt"}
+    got = studies()
+    panels = {re.fullmatch(r"figure(\d\d[ab])_.+", n).group(1): p for n, p in got.items()
+              if n.startswith("figure")}
+    assert set(panels) == set(CAPTIONS)
+    for panel, (named, holds) in CAPTIONS.items():
+        p = panels[panel]
+        assert set(p) == set(fig2), (panel, p)
+        changed = {n for n in fig2 if p[n] != fig2[n]}
+        assert changed and changed <= named and holds(p), (panel, p)
+    (over,) = [p for n, p in got.items() if not n.startswith("figure")]
+    assert {n: v for n, v in over.items() if n != "c"} == {n: v for n, v in fig2.items() if n != "c"}
+    assert over["c"] ** 2 > 4 * over["m"] * over["k"]

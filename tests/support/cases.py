@@ -1,15 +1,18 @@
 """Parameter sets the tests run through: every damping regime, the paper's figures, the edges.
 
-Each case is (id, params); params are keyword arguments of xlbuild.params.Params.
+Each case is (id, params); params are keyword arguments of xlbuild.core.params.Params. The
+figures' inputs are the paper's (tests/data/figures.toml); the over-damped case is the one the
+parameter studies show (templates/studies.toml, checked against the paper by test_paper_figures.py).
 """
-import math
+import tomllib
+from pathlib import Path
 
-FIG2 = dict(m=5.1, c=2.3, k=250, u0=1.9, v0=1.6, dt=0.04)
-FIG3 = dict(m=1.9, c=0.4, k=51, u0=5, v0=1.6, dt=0.04)
+from xlbuild.core.studies import studies
 
-
-def _crit(m, k):
-    return 2 * math.sqrt(m * k)
+FIGURES = tomllib.loads((Path(__file__).resolve().parents[1] / "data" / "figures.toml").read_text())
+FIG2 = dict(FIGURES["figure2"]["inputs"])
+FIG3 = dict(FIGURES["figure3"]["inputs"])
+OVER_DAMPED = studies()["overdamped_c3sqrtmk"]
 
 
 CASES = {
@@ -20,7 +23,7 @@ CASES = {
     "critical exact m=2 c=8 k=8": dict(m=2, c=8, k=8, u0=-1, v0=3, dt=0.02),
     "just under critical": dict(m=1, c=2 * (1 - 1e-6), k=1, u0=1.5, v0=-2, dt=0.04),
     "just over critical": dict(m=1, c=2 * (1 + 1e-6), k=1, u0=1.5, v0=-2, dt=0.04),
-    "over c=3*sqrt(mk)": dict(FIG2, c=3 * math.sqrt(5.1 * 250)),
+    "over c=3*sqrt(mk)": dict(FIG2, c=OVER_DAMPED["c"]),
     "strongly over m=0.1 c=10 k=1": dict(m=0.1, c=10, k=1, u0=1.9, v0=1.6, dt=0.04),
     "stiff fast m=0.001 k=1e5 dt=1": dict(m=0.001, c=0.001, k=100000, u0=1, v0=1, dt=1),
     "heaviest over m=0.001 c=1000 k=0.001": dict(m=0.001, c=1000, k=0.001, u0=100, v0=-1000, dt=1),
