@@ -1,5 +1,5 @@
-"""The batch readers (tests/batch.py, tests/uno_batch.py) and the exact oscillator (tests/exact.py)
-work, and each check here could fail: tiny XlsxWriter workbooks with wrong cached values (999 for
+"""The batch readers (tests/support/batch.py, uno_batch.py) and the exact oscillator
+(tests/support/exact.py) work, and each check here could fail: tiny XlsxWriter workbooks with wrong cached values (999 for
 =A1*2), error cells next to text that looks like an error, inputs set on a loaded file; the exact
 solution against an ODE integrator, its own residual and a differently written closed form.
 """

@@ -1,7 +1,7 @@
 """`xlbuild check` (issue 14): returned workbooks graded by xlbuild's own computation in one
 LibreOffice session, never by the file's check cells or cached values.
 
-Returned files are made the way students make them (tests/students.py: the model student, the
+Returned files are made the way students make them (tests/support/students.py: the model student, the
 mistake catalogue; here also typed values, a formula that ignores a parameter, an edited check
 cell, files saved by LibreOffice as .xlsx and .ods, a renamed file, two files with one
 identity). The expected grades are the catalogue's: each mistake fails its own task only.

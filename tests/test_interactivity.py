@@ -2,7 +2,7 @@
 
 A student moves a scroll bar and the sheet follows; in the .xlsm the Animation button plays the
 motion and every bar resets it.  Proven here in LibreOffice (through UNO, one soffice for the
-whole module: tests/uno_interactivity.py plays a scripted session and prints JSON), Gnumeric,
+whole module: tests/support/uno_interactivity.py plays a scripted session and prints JSON), Gnumeric,
 openpyxl and oletools.  Expected ranges come from templates/controls.toml, read here; expected
 physics from xlbuild.model for the new parameter values, never from the workbook's cached values.
 

@@ -1,6 +1,6 @@
 """The student's language (issue 16): every language file has the English file's keys and no
 other; a workbook in each language shows that language's texts and no other's, every one of
-them, with nothing cut off (the real glyphs' widths, tests/text_fit.py); LibreOffice and
+them, with nothing cut off (the real glyphs' widths, tests/support/text_fit.py); LibreOffice and
 Gnumeric compute the texts inside formulas as the file caches them; `xlbuild check` grades a
 returned file in any language; and --lang and a roster's lang column choose the language.
 """

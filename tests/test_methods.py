@@ -4,7 +4,7 @@ and RK4 in xlbuild.model, row by row as a sheet fills down.
 The references share no code with them: for the linear equation m·u″ + c·u′ + k·u = 0 each
 method's step is a fixed 2×2 matrix acting on (u, v) (Euler I + hM; Euler–Cromer its own
 product; RK4 the Taylor polynomial I + hM + (hM)²/2 + (hM)³/6 + (hM)⁴/24), so row n is Aⁿ·(u₀, v₀);
-the exact motion is tests/exact.py's (mpmath, 50 digits).
+the exact motion is tests/support/exact.py's (mpmath, 50 digits).
 """
 from __future__ import annotations
 

@@ -5,11 +5,11 @@ The references share no code with xlbuild: for the linear equation m·u″ + c·
 method's step is a fixed 2×2 matrix acting on x = (u, v) (Euler I + hM; Euler–Cromer v first, then
 u with the new v; RK4 the Taylor polynomial I + hM + (hM)²/2 + (hM)³/6 + (hM)⁴/24), RK4's stage
 accelerations are the rows e₂ᵀ·M·Pᵢ of the stage points Pᵢ·x applied to every row at once, and
-each step is kept within ±1E+100 as issue 15 asks (item 5). The exact motion is tests/exact.py's
+each step is kept within ±1E+100 as issue 15 asks (item 5). The exact motion is tests/support/exact.py's
 (mpmath, 50 digits).
 
 All workbooks are built once and recalculated in one LibreOffice session and one Gnumeric batch
-(tests/batch.py); `formulas` recalculates the session's default workbook with each case's inputs.
+(tests/support/batch.py); `formulas` recalculates the session's default workbook with each case's inputs.
 """
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """Right in every program for every input the CLI accepts (issue 9).
 
-Every workbook of the sweep (tests/sweep_cases.py: seeded random draws over the whole accepted
+Every workbook of the sweep (tests/support/sweep_cases.py: seeded random draws over the whole accepted
 range, the near-critical band at relative offsets 1e-15 … 1e-3 on both sides, c = 0, the corners
 of the CLI's and the scroll bars' ranges, Δt at both ends, and issue 9's reproducers) is
 recalculated by LibreOffice (one session, full precision), by Gnumeric (extended precision) and,
@@ -8,7 +8,7 @@ for a subset, by `formulas`, and read as stored. In each:
 
 - no cell holds an error but the deliberate #N/A gaps of the animation columns;
 - t, u(t), v(t), the energies, ω and α are within 1e-9 of their column's scale of the exact
-  solution, tests/exact.py (mpmath, 50 digits, shares no code with xlbuild/model.py). ω is
+  solution, tests/support/exact.py (mpmath, 50 digits, shares no code with xlbuild/model.py). ω is
   measured on ω₀ = √(k/m), the scale it ranges over: near critical damping ω = √(4mk − c²)/2m is
   ill-conditioned, one unit of the last place of m·k moves it by ε·4mk/|c² − 4mk|, so no
   double-precision program can do better; the table, which is well-conditioned there, is checked

@@ -1,14 +1,14 @@
 """Recalculate many workbooks in LibreOffice and Gnumeric at once and read every value exactly:
-the reader for parameter sweeps, where one soffice per file (tests/spreadsheets.py) costs too much.
+the reader for parameter sweeps, where one soffice per file (tests/support/spreadsheets.py) costs too much.
 
-- :func:`libreoffice_batch` -- one soffice session (tests/uno_batch.py under the UNO Python) opens
+- :func:`libreoffice_batch` -- one soffice session (tests/support/uno_batch.py under the UNO Python) opens
   each file hidden, macros never run, optionally sets input cells, recalculates everything and
   reads each sheet with getDataArray: full double precision (the CSV path of
   spreadsheets.libreoffice_values has 15 digits), errors with Excel's names.
 - :func:`gnumeric_batch` -- ``ssconvert --recalc`` per file (spreadsheets.gnumeric_values, whose
   21-digit output reads as the nearest double), ``jobs`` at a time.
 
-Both return, per entry, sheet name -> rows of the same shape as tests/spreadsheets.py (rows from
+Both return, per entry, sheet name -> rows of the same shape as tests/support/spreadsheets.py (rows from
 A1, padded to a rectangle, ``None`` for empty, :class:`spreadsheets.CellError` for errors).  In
 LibreOffice's rows booleans and dates are numbers (1.0, a serial day), as it holds them.  A file
 that does not load fails the call, or with ``strict=False`` gives a :class:`LoadFailure` in its

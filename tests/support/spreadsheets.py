@@ -236,7 +236,7 @@ def _run(program: str, args: list[str], timeout: float, noise: dict[str, str]) -
     unknown = unexpected_output(out + "\n" + err, noise)
     if unknown:
         raise SpreadsheetProgramError(f"{program} printed something unexpected: {unknown!r} "
-                                      "(if it is harmless, allow-list it in tests/spreadsheets.py)",
+                                      "(if it is harmless, allow-list it in tests/support/spreadsheets.py)",
                                       run)
     return run
 

@@ -1,9 +1,9 @@
 """Recalculate many workbooks in ONE headless LibreOffice and write every sheet's values at full
-double precision as JSON: the cheap, exact reader for parameter sweeps (tests/batch.py runs it).
+double precision as JSON: the cheap, exact reader for parameter sweeps (tests/support/batch.py runs it).
 
 Runs under the system Python that has python3-uno (``/usr/bin/python3``), not under pytest's:
 
-    /usr/bin/python3 tests/uno_batch.py JOB.json
+    /usr/bin/python3 tests/support/uno_batch.py JOB.json
 
 JOB.json is ``{"profile": DIR, "files": [ENTRY, ...], "out": PATH, "deadline_s": S}``, each ENTRY
 a path or ``{"path": P, "inputs": {"Sheet1!C4": 5.1, ...}}``.  Each file is opened hidden with
@@ -23,7 +23,7 @@ SQRT(-1) gives LibreOffice's own Err:502).  Booleans and dates come back as numb
 LibreOffice holds them.  ``soffice_pids`` are the processes running with the private profile
 DIR when the file was read: the same for every file shows one session served them all.
 
-DIR should set OOXMLRecalcMode to "never" (tests/batch.py writes it): calculateAll recalculates
+DIR should set OOXMLRecalcMode to "never" (tests/support/batch.py writes it): calculateAll recalculates
 once, after the inputs are set.
 """
 

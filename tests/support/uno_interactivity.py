@@ -5,7 +5,7 @@ Runs under the system Python that has python3-uno (``/usr/bin/python3``), not un
 tests/test_interactivity.py writes a job file and starts this script once per test module, so
 soffice starts once for every check.
 
-    /usr/bin/python3 tests/uno_interactivity.py JOB.json
+    /usr/bin/python3 tests/support/uno_interactivity.py JOB.json
 
 JOB.json is ``{"profile": DIR, "steps": [STEP, ...]}``; every STEP is an object with an ``op``
 and a ``tag`` (the key of its result in the output's ``"results"``):

@@ -3,7 +3,7 @@
 Run with the Python that has the ``uno`` module (Debian's python3-uno, i.e.
 /usr/bin/python3), not the project's Python:
 
-    /usr/bin/python3 tests/uno_run_macro.py WORKBOOK MACRO_URL PROFILE_DIR REFS
+    /usr/bin/python3 tests/support/uno_run_macro.py WORKBOOK MACRO_URL PROFILE_DIR REFS
 
 It starts its own ``soffice`` (private user profile PROFILE_DIR, a private
 pipe), loads WORKBOOK with macros allowed (MacroExecutionMode 4: always run,

@@ -4,7 +4,7 @@ Runs under the system Python that has python3-uno (``/usr/bin/python3``), not un
 tests/test_controls.py starts it as a subprocess. It starts its own headless soffice with a
 private profile, prints one JSON object and stops that soffice again.
 
-    /usr/bin/python3 tests/uno_scrollbars.py BOOK.xlsx [--set SHEET/NAME=VALUE]... \
+    /usr/bin/python3 tests/support/uno_scrollbars.py BOOK.xlsx [--set SHEET/NAME=VALUE]... \
         [--cell SHEET!A1]...
 
 Moving a bar means setting its model's ``ScrollValue`` (what dragging the thumb does); the
