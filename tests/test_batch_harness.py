@@ -1,7 +1,8 @@
 """The batch readers (tests/support/batch.py, uno_batch.py) and the exact oscillator
-(tests/support/exact.py) work, and each check here could fail: tiny XlsxWriter workbooks with wrong cached values (999 for
-=A1*2), error cells next to text that looks like an error, inputs set on a loaded file; the exact
-solution against an ODE integrator, its own residual and a differently written closed form.
+(tests/support/exact.py) work, and each check here could fail: tiny XlsxWriter workbooks with
+wrong cached values (999 for =A1*2), error cells next to text that looks like an error, inputs
+set on a loaded file; the exact solution against an ODE integrator, its own residual and a
+differently written closed form.
 """
 from __future__ import annotations
 
