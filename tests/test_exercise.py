@@ -156,7 +156,7 @@ def test_the_numerics_checks_pass_with_or_without_the_cap(lo, student):
     tops = {m: max(abs(x) for x in col if not isinstance(x, str)) for m, col in columns.items()}
     if student == "capped unstable":
         assert not error_cells(got), error_cells(got)[:5]
-        assert tops == dict.fromkeys(MARCHES, model.CAP), tops  # the cap reached
+        assert tops == dict.fromkeys(MARCHES, 1e100), tops  # the cap reached (issue 15, item 5)
     elif student == "uncapped unstable":  # beyond the cap, and overflowed to #NUM! somewhere
         assert all(errors[m] or tops[m] > 1e200 for m in MARCHES) and any(errors.values()), (errors, tops)
     else:

@@ -24,6 +24,7 @@ The worst errors are written to build/sweep_report.txt (the closing note of issu
 from __future__ import annotations
 
 import math
+import tomllib
 from concurrent.futures import ThreadPoolExecutor
 from fractions import Fraction
 from pathlib import Path
@@ -40,10 +41,11 @@ from xlbuild.build.workbook import save
 from xlbuild.core.layout import MASS_SPRING as MS
 from xlbuild.core.layout import SHEETS
 from xlbuild.core.params import Params
-from xlbuild.core.texts import EN
 
 BAND = Fraction("1e-12")  # the sheet's critical band, restated (README: formulas in every regime)
 REPORT = Path(__file__).resolve().parents[1] / "build" / "sweep_report.txt"
+WARNING = tomllib.loads((Path(__file__).resolve().parents[1] / "templates" / "lang" / "en.toml")
+                        .read_text(encoding="utf-8"))["warning"]  # the texts beside Δt
 TS, NUM = SHEETS["time_state"], SHEETS["numerics"]
 TAB = MS.tables["table"]
 # which cases `formulas` recalculates too (~9 s each): the reproducers of the precision and regime
@@ -260,7 +262,6 @@ def test_the_time_step_warning_follows_the_scroll_bars(tmp_path):
     """The warning beside Δt is live: moving the m, k and c bars in LibreOffice to a motion too
     fast for Δt = 0.04 s, or too slow for the table's 20 s, shows it; back, it goes."""
     from xlbuild.build import sliders
-    from xlbuild.core import model
 
     path = save(Params(), tmp_path / "default.xlsx")
     bars = {s.key: s for s in sliders.plan("mass_spring", dict(vars(Params()), time=TAB.rows - 1))}
@@ -274,6 +275,7 @@ def test_the_time_step_warning_follows_the_scroll_bars(tmp_path):
                {"path": path, "inputs": at(m=20, k=0.1, c=150)}]  # over-damped, decays slowly
     shown = [cell(rows[MS.name], MS.cells["dt_warning"]) for rows in libreoffice_batch(entries)]
     assert shown[0] in (None, "")
-    assert shown[1] == EN["warning"]["coarse"] and shown[2] == EN["warning"]["short"]
-    lam1 = model.roots(20, 150, 0.1)[0]  # −0.00067/s: the decay takes 1500 s, the table 20 s
-    assert 20 < -1 / lam1 / 4 and shown[3] == EN["warning"]["short"]
+    assert shown[1] == WARNING["coarse"] and shown[2] == WARNING["short"]
+    m, c, k = 20, 150, 0.1  # the slower root of mλ² + cλ + k = 0: −0.00067/s, a decay of 1500 s
+    lam1 = (-c + math.sqrt(c * c - 4 * m * k)) / (2 * m)
+    assert 20 < -1 / lam1 / 4 and shown[3] == WARNING["short"]
