@@ -254,7 +254,8 @@ def test_check_grades_a_file_in_any_language(tmp_path):
     empty = tmp_path / "empty-pt.xlsx"
     empty.write_bytes((tmp_path / "ex-pt.xlsx").read_bytes())
     row = {"id": "p1", "name": "Inês Côrte-Real", "email": "", "file": empty.name, "tasks": "", "lang": "pt"}
-    graded, unchecked = check.grade_files([*files, empty], [row])
+    entry = manifest.Entry(**row, columns=row)  # a manifest row as manifest.read gives it
+    graded, unchecked = check.grade_files([*files, empty], (entry,))
     assert not unchecked
     n = len(catalogue.TASKS)
     by_name = {g.file.name: g for g in graded}
