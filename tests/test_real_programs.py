@@ -1,11 +1,13 @@
 """Every workbook in LibreOffice and Gnumeric, the programs students and teachers use: each
-formula recalculated by the program equals the value cached in the file and the model; no cell
-holds an error beyond the deliberate #N/A chart gaps; the package is well formed; it renders."""
+formula recalculated by the program equals the value cached in the file, and the table the exact
+motion; no cell holds an error beyond the deliberate #N/A chart gaps; the package is well
+formed; it renders."""
 from __future__ import annotations
 
 import tomllib
 from pathlib import Path
 
+import exact
 import numpy as np
 import pytest
 from cases import CASES
@@ -24,7 +26,6 @@ from workbooks import TABLE_ROWS, build, cached, column_scales, formulas_of
 
 from xlbuild.build.charts import BLUE, ORANGE
 from xlbuild.build.sheets import col_name
-from xlbuild.core import model
 from xlbuild.core.layout import MASS_SPRING as L
 from xlbuild.core.layout import SHEETS
 
@@ -120,11 +121,16 @@ def _no_error_cells(program_values, formulas, label):
                     f"{label}: {sheet}!{ref} shows {value}")
 
 
-def test_libreoffice_recalculates_what_is_cached(workbook):
+RECALCULATED = {"LibreOffice": lambda path: libreoffice_values(path, recalc=True),
+                "Gnumeric": lambda path: gnumeric_values(path, recalc=True)}
+
+
+@pytest.mark.parametrize("program", RECALCULATED)
+def test_the_program_recalculates_what_is_cached(workbook, program):
     case, path, stored, formulas = workbook
-    values = libreoffice_values(path, recalc=True)
-    assert _compare(values, stored, formulas, f"LibreOffice {case}") > 4000
-    _no_error_cells(values, formulas, f"LibreOffice recalculated {case}")
+    values = RECALCULATED[program](path)
+    assert _compare(values, stored, formulas, f"{program} {case}") > 4000
+    _no_error_cells(values, formulas, f"{program} recalculated {case}")
 
 
 def test_libreoffice_shows_the_cached_values_without_recalculating(workbook):
@@ -134,21 +140,16 @@ def test_libreoffice_shows_the_cached_values_without_recalculating(workbook):
     _no_error_cells(values, formulas, f"LibreOffice as stored {case}")
 
 
-def test_gnumeric_recalculates_what_is_cached(workbook):
-    case, path, stored, formulas = workbook
-    values = gnumeric_values(path, recalc=True)
-    assert _compare(values, stored, formulas, f"Gnumeric {case}") > 4000
-    _no_error_cells(values, formulas, f"Gnumeric {case}")
-
-
-def test_the_table_equals_the_model_in_libreoffice(workbook):
+def test_the_table_equals_the_exact_motion_in_libreoffice(workbook):
+    """t, u(t), v(t) as LibreOffice recalculates them, within 1e-9 of their scale of n·Δt and of
+    the exact solution (tests/support/exact.py, not xlbuild's model)."""
     case, path, _, _ = workbook
     p = CASES[case]
     got = as_cells(libreoffice_values(path, recalc=True)[L.name])
     tab = L.tables["table"]
-    t = model.times(p["dt"], TABLE_ROWS)
-    u, v = model.motion(p["m"], p["c"], p["k"], p["u0"], p["v0"], t)
-    for name, ref in (("t", t), ("u", u), ("v", v)):
+    t = [i * p["dt"] for i in range(TABLE_ROWS)]
+    u, v = exact.motion(p["m"], p["c"], p["k"], p["u0"], p["v0"], t)
+    for name, ref in (("t", np.array(t)), ("u", np.array(u)), ("v", np.array(v))):
         lo = np.array([got[tab.cell(name, i)] for i in range(tab.rows)])
         assert np.max(np.abs(lo - ref)) <= 1e-9 * np.max(np.abs(ref)), (case, name)
 
