@@ -1,6 +1,7 @@
 """Reading an .xlsx/.xlsm package's sheets, drawings and form controls as Excel stores them,
 with zipfile and ElementTree only: every part is found by following relationships (package ->
-workbook -> sheet -> its drawing, VML and ctrlProp parts), never by its usual name.
+workbook -> sheet -> its drawing, VML and ctrlProp parts), never by its usual name (ctrlProp
+parts by their content type too, to find one no relationship reaches).
 
 - :class:`Book` -- a package's parts by name, each parsed once (:class:`Xml`: the root, and the
   namespaces in scope at each element), its relationships and its sheets;
