@@ -2,7 +2,7 @@
 
 A student moves a scroll bar and the sheet follows; in the .xlsm the Animation button plays the
 motion and every bar resets it.  Proven here in LibreOffice (through UNO, one soffice for the
-whole module: tests/uno_interactivity.py plays a scripted session and prints JSON), Gnumeric,
+whole module: tests/support/uno_interactivity.py plays a scripted session and prints JSON), Gnumeric,
 openpyxl and oletools.  Expected ranges come from templates/controls.toml, read here; expected
 physics from xlbuild.model for the new parameter values, never from the workbook's cached values.
 
@@ -35,7 +35,6 @@ from spreadsheets import (
     render_png,
     require_programs,
     run_in_group,
-    uno_python,
 )
 from workbooks import table_span
 
@@ -44,6 +43,7 @@ from xlbuild.core import model
 from xlbuild.core.address import col_index, rc
 from xlbuild.core.layout import SHEETS
 from xlbuild.core.params import Params
+from xlbuild.grading.office import uno_python
 
 HERE = Path(__file__).resolve().parent
 TEMPLATES = HERE.parent / "templates"
