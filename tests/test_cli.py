@@ -234,16 +234,16 @@ def test_newline_in_a_value_stays_on_one_line(tmp_path, case):
 
 def test_failed_write_leaves_existing_file_and_no_temp(tmp_path, monkeypatch):
     """Atomic write: if writing fails midway, the old file survives and no temporary remains."""
-    from xlbuild.build import workbook
+    from xlbuild.build import writer
 
     target = tmp_path / "lesson.xlsx"
     target.write_bytes(b"old")
 
-    def broken(sheets, out, macros=False, module=None, identity=None):
+    def broken(sheets, out, vba_modules=None, properties=None):
         out.write(b"PK partial")
         raise OSError("disk full")
 
-    monkeypatch.setattr(workbook, "write", broken)
+    monkeypatch.setattr(writer, "write", broken)
     with pytest.raises(OSError):
         main(["-o", str(target)])
     assert target.read_bytes() == b"old"

@@ -14,7 +14,6 @@ import functools
 import io
 import json
 import math
-import os
 import random
 import re
 import shutil
@@ -29,15 +28,15 @@ import pytest
 import xlsxwriter
 from oletools.olevba import VBA_Parser, copytoken_help, decompress_stream
 from ovba import decompress
-from spreadsheets import run_in_group
+from spreadsheets import run_in_group, uno_python
 from workbooks import table_span
 
+from xlbuild.build.macros import animation_macro
 from xlbuild.build.vba import build_vba_project, compress, compression
-from xlbuild.build.workbook import animation_macro, build
+from xlbuild.build.workbook import build
 from xlbuild.core.layout import SHEETS
 
 UNO_HELPER = Path(__file__).resolve().parent / "support" / "uno_run_macro.py"
-SYSTEM_PYTHON = "/usr/bin/python3"
 MACRO_URL = ("vnd.sun.star.script:VBAProject.Animation.Animate"
              "?language=Basic&location=document")
 MS, TS = SHEETS["mass_spring"], SHEETS["time_state"]
@@ -506,7 +505,6 @@ def test_libreoffice_imports_project_and_binds_button(xlsm, tmp_path):
 
 def test_libreoffice_runs_macro(xlsm, tmp_path):
     _need_soffice()
-    assert os.path.exists(SYSTEM_PYTHON), "the system Python with python3-uno is required"
     tuv, anim_u, anim_state, xyz, anim_xyz, time, flag = (
         f"{MS.name}!{table_span(MS_TAB, 't', 'v')}",
         f"{MS.name}!{MS_TAB.span('anim_u')}",
@@ -515,7 +513,7 @@ def test_libreoffice_runs_macro(xlsm, tmp_path):
         f"{TS.name}!{table_span(TS_TAB, 'anim_x', 'anim_z')}",
         f"{MS.name}!{MS.cells['time']}", f"{MS.name}!{MS.cells['flag']}")
     refs = [tuv, anim_u, anim_state, time, flag, xyz, anim_xyz]
-    rc, out, err = run_in_group([SYSTEM_PYTHON, str(UNO_HELPER), str(xlsm), MACRO_URL,
+    rc, out, err = run_in_group([uno_python(), str(UNO_HELPER), str(xlsm), MACRO_URL,
                                  str(tmp_path / "profile"), json.dumps(refs)], timeout=300)
     assert rc == 0, err[-3000:]
     result = json.loads(out.strip().splitlines()[-1])
