@@ -16,25 +16,27 @@ from pathlib import Path
 
 import openpyxl
 import pytest
+from audit import FORMATS, validate
 from batch import gnumeric_batch, libreoffice_batch
+from command import refused, run
 from opc_check import check_package
+from recalculated import differences_from_cache, error_cells
 from spreadsheets import cell, require_programs, stored_values
 from students import MISTAKES, STUDENTS, model_student, write
-from test_cli import refused, run
-from test_openxml_audit import FORMATS, _validate
-from test_sweep import differences_from_cache, error_cells
 
-from xlbuild import exercise, model, workbook
-from xlbuild.address import absolute
-from xlbuild.layout import MASS_SPRING as MS
-from xlbuild.layout import SHEETS
-from xlbuild.params import Params
+from xlbuild.build import exercise, workbook
+from xlbuild.core import model
+from xlbuild.core import tasks as catalogue
+from xlbuild.core.address import absolute
+from xlbuild.core.layout import MASS_SPRING as MS
+from xlbuild.core.layout import SHEETS
+from xlbuild.core.params import Params
 
 TASK_TEXTS = tomllib.loads((Path(__file__).resolve().parents[1] / "templates" / "lang" / "en.toml")
                            .read_text(encoding="utf-8"))["tasks"]
 TS, TK, NU = SHEETS["time_state"], SHEETS["tasks"], SHEETS["numerics"]
 TAB, TASKS = MS.tables["table"], TK.tables["table"]
-NAMES = [t.name for t in exercise.TASKS]
+NAMES = [t.name for t in catalogue.TASKS]
 # the tasks whose cells read another task's: ω and α feed u and v; t, u, v the projection
 BUILDS_ON = {"OMEGA_ALPHA": {"U", "V"}, "TIME": {"U", "V", "PROJECTION"}, "U": {"PROJECTION"},
              "V": {"PROJECTION"}, "ROTATION": {"PROJECTION"}}
@@ -59,9 +61,9 @@ def books(tmp_path_factory):
     out["empty"] = write(folder / "empty.xlsx", exercise.build(Params()))
     out["empty over"] = write(folder / "empty-over.xlsx", exercise.build(Params(c=107.1)))
     out["empty coarse"] = write(folder / "empty-coarse.xlsx", exercise.build(Params(dt=0.1)))
-    out["tasks U"] = write(folder / "tasks-u.xlsx", exercise.build(Params(), exercise.choose("U")[0]))
+    out["tasks U"] = write(folder / "tasks-u.xlsx", exercise.build(Params(), catalogue.choose("U")[0]))
     out["tasks numerics"] = write(folder / "tasks-numerics.xlsx",
-                                  exercise.build(Params(), exercise.choose("euler,Euler_Cromer,RK4")[0]))
+                                  exercise.build(Params(), catalogue.choose("euler,Euler_Cromer,RK4")[0]))
     for name, p in STUDENTS.items():
         slug = re.sub(r"\W+", "-", name)
         fin = write(folder / f"finished-{slug}.xlsx", workbook.build(Params(**p)))
@@ -154,7 +156,7 @@ def test_the_numerics_checks_pass_with_or_without_the_cap(lo, student):
     tops = {m: max(abs(x) for x in col if not isinstance(x, str)) for m, col in columns.items()}
     if student == "capped unstable":
         assert not error_cells(got), error_cells(got)[:5]
-        assert tops == dict.fromkeys(MARCHES, model.CAP), tops  # the cap reached
+        assert tops == dict.fromkeys(MARCHES, 1e100), tops  # the cap reached (issue 15, item 5)
     elif student == "uncapped unstable":  # beyond the cap, and overflowed to #NUM! somewhere
         assert all(errors[m] or tops[m] > 1e200 for m in MARCHES) and any(errors.values()), (errors, tops)
     else:
@@ -202,11 +204,11 @@ EMPTY = ""
 
 def test_tasks_take_along_what_would_break(tmp_path):
     """ω empty would make u and v #DIV/0!, an empty T the projection's MMULT #VALUE!."""
-    chosen, added = exercise.choose("omega_alpha, spring")
+    chosen, added = catalogue.choose("omega_alpha, spring")
     assert [t.name for t in chosen] == ["OMEGA_ALPHA", "U", "V", "SPRING", "PROJECTION"]
     assert added == ("U", "V", "PROJECTION")
-    assert exercise.choose("ROTATION")[1] == exercise.choose("time")[1] == ("PROJECTION",)
-    assert exercise.choose("SPRING,ANIMATION")[1] == ()
+    assert catalogue.choose("ROTATION")[1] == catalogue.choose("time")[1] == ("PROJECTION",)
+    assert catalogue.choose("SPRING,ANIMATION")[1] == ()
     r = run(tmp_path, "--exercise", "--tasks", "OMEGA_ALPHA")
     assert r.returncode == 0 and "takes U, V, PROJECTION along" in r.stderr, r.stderr
 
@@ -215,7 +217,7 @@ def test_the_numerics_tasks_take_nothing_along(books, lo, tmp_path):
     """--tasks EULER,EULER_CROMER,RK4: only the ten Numerics columns empty (what reads them,
     the errors, energies and summary, computes with 0 and shows no error: the test above); their
     checks empty, every other ✓, cached and in LibreOffice; the CLI takes the names in any case."""
-    chosen, added = exercise.choose("euler,Euler_Cromer,RK4")
+    chosen, added = catalogue.choose("euler,Euler_Cromer,RK4")
     assert [t.name for t in chosen] == MARCHES and added == ()
     ws = openpyxl.load_workbook(books["tasks numerics"])[NU.name]
     tab = NU.tables["table"]
@@ -270,7 +272,7 @@ def test_the_leak_search_finds_a_leak(books):
 @pytest.mark.parametrize("file_format", [f.value for f in FORMATS])
 def test_exercise_passes_the_validator_and_the_package_checks(books, file_format):
     check_package(books["empty"])
-    is_valid, findings, _ = _validate((str(books["empty"]), file_format, 0))
+    is_valid, findings, _ = validate((str(books["empty"]), file_format, 0))
     assert findings == [] and is_valid, findings
 
 
@@ -300,7 +302,8 @@ def test_exercise_macro_moves_the_time_and_holds_no_formula(tmp_path):
     import subprocess
 
     from oletools.olevba import VBA_Parser
-    from spreadsheets import uno_python
+
+    from xlbuild.grading.office import uno_python
 
     r = run(tmp_path, "--exercise", "--tasks", "SPRING", "--macros")
     assert r.returncode == 0, r.stderr
@@ -319,9 +322,9 @@ def test_exercise_macro_moves_the_time_and_holds_no_formula(tmp_path):
     refs = [f"{MS.name}!{helper}", f"{MS.name}!{MS.cells['time']}",
             f"{MS.name}!{TAB.cell('t', TAB.rows - 1)}"]
     url = "vnd.sun.star.script:VBAProject.Animation.Animate?language=Basic&location=document"
-    out = subprocess.run([uno_python(), str(Path(__file__).parent / "uno_run_macro.py"), str(path), url,
-                          str(tmp_path / "profile"), json.dumps(refs)], capture_output=True, text=True,
-                         timeout=300)
+    script = Path(__file__).parent / "support" / "uno_run_macro.py"
+    out = subprocess.run([uno_python(), str(script), str(path), url, str(tmp_path / "profile"),
+                          json.dumps(refs)], capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr[-3000:]
     got = json.loads(out.stdout.strip().splitlines()[-1])
     assert got[refs[0]] == TAB.rows - 1

@@ -2,7 +2,7 @@
 
 A student moves a scroll bar and the sheet follows; in the .xlsm the Animation button plays the
 motion and every bar resets it.  Proven here in LibreOffice (through UNO, one soffice for the
-whole module: tests/uno_interactivity.py plays a scripted session and prints JSON), Gnumeric,
+whole module: tests/support/uno_interactivity.py plays a scripted session and prints JSON), Gnumeric,
 openpyxl and oletools.  Expected ranges come from templates/controls.toml, read here; expected
 physics from xlbuild.model for the new parameter values, never from the workbook's cached values.
 
@@ -35,18 +35,19 @@ from spreadsheets import (
     render_png,
     require_programs,
     run_in_group,
-    uno_python,
 )
 from workbooks import table_span
 
-from xlbuild import model, workbook
-from xlbuild.address import col_index, rc
-from xlbuild.layout import SHEETS
-from xlbuild.params import Params
+from xlbuild.build import macros, workbook, writer
+from xlbuild.core import model
+from xlbuild.core.address import col_index, rc
+from xlbuild.core.layout import SHEETS
+from xlbuild.core.params import Params
+from xlbuild.grading.office import uno_python
 
 HERE = Path(__file__).resolve().parent
 TEMPLATES = HERE.parent / "templates"
-HELPER = HERE / "uno_interactivity.py"
+HELPER = HERE / "support" / "uno_interactivity.py"
 HELPER_TIMEOUT = 240
 
 with open(TEMPLATES / "controls.toml", "rb") as f:
@@ -203,7 +204,7 @@ def books(tmp_path_factory):
     xlsm = workbook.save(Params(), tmp / "lesson.xlsm")
     bare = tmp / "lesson-no-bars.xlsx"
     with open(bare, "wb") as f:  # the same workbook without its scroll bars
-        workbook.write(sheets, f)
+        writer.write(sheets, f)
     bars = {sheet.name: list(sheet.scroll_bars) for sheet in sheets}
     return {"dir": tmp, "sheets": sheets, "xlsx": xlsx, "xlsm": xlsm, "bare": bare, "bars": bars}
 
@@ -521,7 +522,7 @@ def test_oletools_recovers_the_animation_module_exactly(books):
         found = {stream: code for _, stream, _, code in parser.extract_all_macros()}
     finally:
         parser.close()
-    source = workbook.animation_macro(books["sheets"]).replace("\r\n", "\n")
+    source = macros.animation_macro(books["sheets"]).replace("\r\n", "\n")
     if not source.endswith("\n"):
         source += "\n"
     assert found["VBA/Animation"] == 'Attribute VB_Name = "Animation"\r\n' + \
@@ -542,7 +543,7 @@ def test_libreoffice_imports_the_project_and_binds_the_button(books, lo):
     assert {"Animation", "ThisWorkbook", "Sheet1", "Sheet2"} <= set(modules)
     text = modules["Animation"]
     assert "Option VBASupport 1" in text
-    assert workbook.animation_macro(books["sheets"]).replace("\r\n", "\n").strip() in \
+    assert macros.animation_macro(books["sheets"]).replace("\r\n", "\n").strip() in \
         text.replace("\r\n", "\n")
     events = ok(lo, "m.events")
     buttons = [e for e in events if e[2] == "Animation"]

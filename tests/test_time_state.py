@@ -9,8 +9,6 @@ from __future__ import annotations
 
 import math
 import re
-import subprocess
-import sys
 import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
@@ -19,14 +17,16 @@ import numpy as np
 import openpyxl
 import pytest
 import spreadsheets as ss
+from command import run
 from workbooks import TABLE_ROWS, build, formulas_of, recalculate, table_span
 
-from xlbuild import model
-from xlbuild.address import absolute, offset
-from xlbuild.charts import BLUE, ORANGE
-from xlbuild.layout import SHEETS
-from xlbuild.params import ParameterError, Params
-from xlbuild.sheets import time_state
+from xlbuild.build.charts import BLUE, ORANGE
+from xlbuild.build.sheets import time_state
+from xlbuild.core import model
+from xlbuild.core.address import absolute, offset
+from xlbuild.core.errors import ParameterError
+from xlbuild.core.layout import SHEETS
+from xlbuild.core.params import Params
 
 L = SHEETS["time_state"]
 MS = SHEETS["mass_spring"]
@@ -443,11 +443,6 @@ def test_chart_renders_the_helix_and_at_000_the_time_displacement_curve(workbook
 
 
 # -- the command line and the parameters --------------------------------------------------------
-
-def run(tmp_path, *args):
-    return subprocess.run([sys.executable, "-m", "xlbuild", *args], cwd=tmp_path,
-                          capture_output=True, text=True, timeout=60)
-
 
 def test_cli_angles_and_time_scale(tmp_path):
     r = run(tmp_path, "--theta-v", "30", "--theta-u", "-45", "--theta-t", "400",

@@ -1,4 +1,4 @@
-"""Tests of xlbuild.vba: a vbaProject.bin built from VBA source.
+"""Tests of xlbuild.build.vba: a vbaProject.bin built from VBA source.
 
 Independent readers check the result: oletools (olevba) for the project and
 its modules, olefile (strict) for the compound file, and LibreOffice, which
@@ -14,8 +14,8 @@ import functools
 import io
 import json
 import math
-import os
 import random
+import re
 import shutil
 import string
 import struct
@@ -28,16 +28,15 @@ import pytest
 import xlsxwriter
 from oletools.olevba import VBA_Parser, copytoken_help, decompress_stream
 from ovba import decompress
-from spreadsheets import run_in_group
+from spreadsheets import run_in_group, uno_python
 from workbooks import table_span
 
-from xlbuild import vba
-from xlbuild.layout import SHEETS
-from xlbuild.vba import build_vba_project, compress
-from xlbuild.workbook import animation_macro, build
+from xlbuild.build.macros import animation_macro
+from xlbuild.build.vba import build_vba_project, compress, compression
+from xlbuild.build.workbook import build
+from xlbuild.core.layout import SHEETS
 
-UNO_HELPER = Path(__file__).resolve().parent / "uno_run_macro.py"
-SYSTEM_PYTHON = "/usr/bin/python3"
+UNO_HELPER = Path(__file__).resolve().parent / "support" / "uno_run_macro.py"
 MACRO_URL = ("vnd.sun.star.script:VBAProject.Animation.Animate"
              "?language=Basic&location=document")
 MS, TS = SHEETS["mass_spring"], SHEETS["time_state"]
@@ -46,16 +45,39 @@ MS_TAB, TS_TAB = MS.tables["table"], TS.tables["table"]
 DOCUMENTS = {"ThisWorkbook": "workbook", "Sheet1": "worksheet",
              "Sheet2": "worksheet"}
 
-DOC_ATTRIBUTES = (
-    'Attribute VB_Name = "{name}"\r\n'
-    'Attribute VB_Base = "0{{{guid}-0000-0000-C000-000000000046}}"\r\n'
-    "Attribute VB_GlobalNameSpace = False\r\n"
-    "Attribute VB_Creatable = False\r\n"
-    "Attribute VB_PredeclaredId = True\r\n"
-    "Attribute VB_Exposed = True\r\n"
-    "Attribute VB_TemplateDerived = False\r\n"
-    "Attribute VB_Customizable = True\r\n"
-)
+# A module's header is its leading attribute lines, "Attribute <name> = <value>" ([MS-VBAL] 4.2,
+# Modules). A standard (procedural) module's header is VB_Name alone, a quoted identifier. A
+# document module is a class module: the grammar allows VB_GlobalNameSpace and VB_Creatable only
+# False, and VB_PredeclaredId, VB_Exposed and VB_Customizable True or False; a document is its
+# module's default instance, reachable by the code name, so VB_PredeclaredId is True ([MS-VBAL]
+# 5.2.4.1.2). Office adds VB_Base, the class the module extends (Excel's type library: Workbook
+# 00020819, Worksheet 00020820, as "0{CLSID}"), and VB_TemplateDerived
+# (../shared/research/vba-project.md).
+DOCUMENT_ATTRIBUTES = {"VB_Name", "VB_Base", "VB_GlobalNameSpace", "VB_Creatable",
+                       "VB_PredeclaredId", "VB_Exposed", "VB_TemplateDerived", "VB_Customizable"}
+EXCEL_CLASSES = {"workbook": "00020819", "worksheet": "00020820"}
+BOOLEAN = {"True", "False"}
+
+
+def header(text: str) -> tuple[list[tuple[str, str]], str]:
+    """A module's text split into its attribute lines, as (name, value), and the code after."""
+    lines = text.split("\r\n")
+    n = next(i for i, line in enumerate(lines) if not line.startswith("Attribute "))
+    attrs = [re.fullmatch(r"Attribute (VB_\w+) = (.+)", line).groups() for line in lines[:n]]
+    return attrs, "\r\n".join(lines[n:])
+
+
+def check_document_module(text: str, name: str, kind: str) -> str:
+    """Check a document module's header against the rules above; return its code."""
+    attrs, code = header(text)
+    values = dict(attrs)
+    assert attrs[0] == ("VB_Name", f'"{name}"') and len(values) == len(attrs), attrs
+    assert set(values) == DOCUMENT_ATTRIBUTES
+    assert values["VB_GlobalNameSpace"] == values["VB_Creatable"] == "False"
+    assert values["VB_PredeclaredId"] == "True"
+    assert {values[a] for a in ("VB_Exposed", "VB_Customizable", "VB_TemplateDerived")} <= BOOLEAN
+    assert values["VB_Base"] == f'"0{{{EXCEL_CLASSES[kind]}-0000-0000-C000-000000000046}}"'
+    return code
 
 
 @functools.cache
@@ -65,18 +87,12 @@ def animation_source() -> str:
     return animation_macro(build())
 
 
-def expected_texts() -> dict[str, str]:
-    """What each module stream must hold, written out here independently of
-    xlbuild.vba: attribute block, then the source with CRLF line ends."""
+def animation_text() -> str:
+    """What the Animation stream must hold: its header ([MS-VBAL] 4.2: VB_Name alone), then the
+    source with CRLF line ends."""
     src = animation_source().replace("\r\n", "\n")
     assert src.endswith("\n")
-    return {
-        "ThisWorkbook": DOC_ATTRIBUTES.format(name="ThisWorkbook", guid="00020819"),
-        "Sheet1": DOC_ATTRIBUTES.format(name="Sheet1", guid="00020820"),
-        "Sheet2": DOC_ATTRIBUTES.format(name="Sheet2", guid="00020820"),
-        "Animation": 'Attribute VB_Name = "Animation"\r\n'
-                     + src.replace("\n", "\r\n"),
-    }
+    return 'Attribute VB_Name = "Animation"\r\n' + src.replace("\n", "\r\n")
 
 
 @pytest.fixture(scope="module")
@@ -101,12 +117,12 @@ def macros(data: bytes) -> dict[str, tuple[str, str]]:
 
 def test_oletools_recovers_every_module_exactly(project_bin):
     found = macros(project_bin)
-    expected = expected_texts()
-    assert sorted(found) == sorted("VBA/" + name for name in expected)
-    for name, text in expected.items():
-        filename, code = found["VBA/" + name]
-        assert filename == name + (".bas" if name == "Animation" else ".cls")
-        assert code == text, name
+    assert sorted(found) == sorted("VBA/" + name for name in [*DOCUMENTS, "Animation"])
+    for name, kind in DOCUMENTS.items():
+        filename, text = found["VBA/" + name]
+        assert filename == name + ".cls"
+        assert check_document_module(text, name, kind) == "", name  # no code
+    assert found["VBA/Animation"] == ("Animation.bas", animation_text())
     # The code lines after the Attribute line are the repository file's lines.
     code_lines = found["VBA/Animation"][1].split("\r\n")
     assert code_lines[0] == 'Attribute VB_Name = "Animation"'
@@ -148,9 +164,9 @@ def test_document_module_with_code():
     data = build_vba_project({}, document_modules={
         "ThisWorkbook": ("workbook", code), "Sheet1": "worksheet"})
     found = macros(data)
-    assert found["VBA/ThisWorkbook"][1] == (
-        DOC_ATTRIBUTES.format(name="ThisWorkbook", guid="00020819")
-        + code.replace("\n", "\r\n"))
+    text = found["VBA/ThisWorkbook"][1]
+    assert check_document_module(text, "ThisWorkbook", "workbook") == code.replace("\n", "\r\n")
+    assert check_document_module(found["VBA/Sheet1"][1], "Sheet1", "worksheet") == ""
 
 
 def test_large_module_uses_regular_sectors():
@@ -398,9 +414,9 @@ def test_raw_last_chunk_is_padded_as_the_spec_says():
 def test_copy_token_help_agrees_with_oletools():
     for difference in range(1, 4097):
         _, _, bit_count, max_len = copytoken_help(difference, 0)
-        assert vba._copy_token_help(difference) == (bit_count, max_len)
-    assert vba._copy_token_help(1) == (4, 4098)
-    assert vba._copy_token_help(4095) == (12, 18)
+        assert compression.copy_token_help(difference) == (bit_count, max_len)
+    assert compression.copy_token_help(1) == (4, 4098)
+    assert compression.copy_token_help(4095) == (12, 18)
 
 
 def test_decompressor_rejects_garbage():
@@ -489,7 +505,6 @@ def test_libreoffice_imports_project_and_binds_button(xlsm, tmp_path):
 
 def test_libreoffice_runs_macro(xlsm, tmp_path):
     _need_soffice()
-    assert os.path.exists(SYSTEM_PYTHON), "the system Python with python3-uno is required"
     tuv, anim_u, anim_state, xyz, anim_xyz, time, flag = (
         f"{MS.name}!{table_span(MS_TAB, 't', 'v')}",
         f"{MS.name}!{MS_TAB.span('anim_u')}",
@@ -498,7 +513,7 @@ def test_libreoffice_runs_macro(xlsm, tmp_path):
         f"{TS.name}!{table_span(TS_TAB, 'anim_x', 'anim_z')}",
         f"{MS.name}!{MS.cells['time']}", f"{MS.name}!{MS.cells['flag']}")
     refs = [tuv, anim_u, anim_state, time, flag, xyz, anim_xyz]
-    rc, out, err = run_in_group([SYSTEM_PYTHON, str(UNO_HELPER), str(xlsm), MACRO_URL,
+    rc, out, err = run_in_group([uno_python(), str(UNO_HELPER), str(xlsm), MACRO_URL,
                                  str(tmp_path / "profile"), json.dumps(refs)], timeout=300)
     assert rc == 0, err[-3000:]
     result = json.loads(out.strip().splitlines()[-1])
