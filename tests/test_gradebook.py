@@ -282,13 +282,14 @@ def test_json_round_trips_everything(tmp_path):
     data = json.loads(path.read_text(encoding="utf-8"))
     assert data == {
         "graded": [
-            {"file": os.fspath(ADA.file), "score": 3, "max_score": 4, "flags": [],
+            {"file": os.fspath(ADA.file), "score": 3, "max_score": 4, "flags": [], "submitted_by": None,
              "student": {"id": "s1", "name": "Ada Lovelace", "email": "ada@example.org"},
              "tasks": {"OMEGA_ALPHA": {"passed": True, "cell": None, "why": ""},
                        "TIME": {"passed": True, "cell": None, "why": ""},
                        "U": {"passed": True, "cell": None, "why": ""},
                        "V": {"passed": False, "cell": "MassSpring!D14", "why": WHY_V}}},
             {"file": os.fspath(NOBODY.file), "student": None, "score": 1, "max_score": 2, "flags": [],
+             "submitted_by": None,
              "tasks": {"U": {"passed": True, "cell": None, "why": ""},
                        "V": {"passed": False, "cell": None, "why": ""}}},
         ],

@@ -364,7 +364,9 @@ def check_options(p: argparse.ArgumentParser) -> None:
 
     p.epilog = ("Exit status: 0 when every file was checked (whatever the scores), 1 when some file "
                 "could not be checked, 2 for a usage error.")
-    p.add_argument("paths", metavar="PATH", nargs="+", help="a returned file, or a folder of them")
+    p.add_argument("paths", metavar="PATH", nargs="+", help="a returned file, a folder of them, or the "
+                   "zip of all submissions as Moodle or Canvas gives it (who handed in each file is "
+                   "read from its name there)")
     _option(p, "--manifest", metavar="FILE", help="the class set's manifest.csv: names, emails, "
             "roster columns and each student's tasks")
     _option(p, "--grades", metavar="FILE", help="write the gradebook file to import")

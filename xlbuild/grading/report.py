@@ -83,6 +83,9 @@ def write_json(path: str | os.PathLike, graded: list[Graded], unchecked: list[Un
             "max_score": g.max_score,
             "tasks": {t.task: {"passed": t.passed, "cell": t.cell, "why": t.why} for t in g.tasks},
             "flags": list(g.flags),
+            "submitted_by": None if g.submitter is None else
+            {"platform": g.submitter.platform, "id": g.submitter.id, "name": g.submitter.name,
+             "late": g.submitter.late},
         } for g in graded],
         "unchecked": [{"file": os.fspath(u.file), "reason": u.reason} for u in unchecked],
     }

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from ..classroom.roster import Student
 from ..core.texts import EN
+from .submissions import Submitter
 
 
 @dataclass(frozen=True)
@@ -24,12 +25,15 @@ class TaskResult:
 @dataclass(frozen=True)
 class Graded:
     """A file that was checked: its student (None when it cannot be told), each task's result,
-    and what is wrong with its identity (another student's file, the same identity twice)."""
+    what is wrong with its identity (handed in by one student, prepared for another; late;
+    another student's file; the same identity twice), and who the platform says handed it in
+    (None for a file that came loose)."""
 
-    file: Path
+    file: Path  # as the teacher knows it: a zip's entry is 'submissions.zip/<entry>'
     student: Student | None  # classroom.roster.Student: from the file's properties or the manifest
     tasks: tuple[TaskResult, ...]
     flags: tuple[str, ...] = ()
+    submitter: Submitter | None = None
 
     @property
     def score(self) -> int:

@@ -44,12 +44,13 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import container, ods, ole, ooxml
+from . import archive, container, ods, ole, ooxml
 from .book import MAX_FORMULA
 from .limits import Limits
 from .reasons import MAX_SHOWN, Refusal, shown, size
 
-__all__ = ["Package", "Refused", "inspect", "find", "MAX_FILE_BYTES", "MAX_ENTRIES", "MAX_CENTRAL_BYTES",
+__all__ = ["Package", "Refused", "inspect", "find", "unpack", "MAX_FILE_BYTES", "MAX_ENTRIES",
+           "MAX_CENTRAL_BYTES",
            "MAX_TOTAL_BYTES", "MAX_ENTRY_BYTES", "MAX_RATIO", "RATIO_FLOOR", "MAX_SMALL_PART", "MAX_ROWS",
            "MAX_CELLS", "MAX_ELEMENTS", "MAX_SHEETS", "MAX_DEPTH", "MAX_SHOWN", "MAX_FORMULA", "CHUNK",
            "SUFFIXES", "OLE_MAGIC"]
@@ -110,6 +111,25 @@ def inspect(path: str | os.PathLike) -> Package | Refused:
         return Refused(p, f"damaged: unreadable ({type(e).__name__})")
 
 
+def unpack(path: str | os.PathLike, folder: Path) -> tuple[list[archive.Unpacked], list[Refused]] | Refused:
+    """The spreadsheets of a platform's all-submissions zip at `path`, each written into `folder`
+    for inspect() to read on its own, and a Refused (named 'zip/entry') for every other entry;
+    or a Refused for the zip itself. Never raises on a bad file."""
+    p = Path(path)
+    try:
+        data = _read(p, archive.MAX_ARCHIVE_BYTES)
+        if not data.startswith(b"PK\x03\x04"):
+            raise Refusal(f"not a zip of submissions ({_what(data)})")
+        kept, skipped = archive.unpack(data, folder, _limits(), SUFFIXES, MAX_FILE_BYTES)
+    except Refusal as e:
+        return Refused(p, str(e))
+    except MemoryError:
+        return Refused(p, "too large: out of memory")
+    except Exception as e:  # a case the checks missed: still a verdict, never a crash
+        return Refused(p, f"damaged: unreadable ({type(e).__name__})")
+    return kept, [Refused(p / s.entry, s.reason) for s in skipped]
+
+
 def find(paths: Iterable[str | os.PathLike] | str | os.PathLike) -> tuple[list[Path], list[Refused]]:
     """The spreadsheet files (.xlsx, .xlsm, .ods) among `paths`, folders expanded (their hidden
     files and folders skipped, symbolic links out of the folder or to folders not followed),
@@ -168,8 +188,10 @@ def _consider(p: Path, kept: set[Path], refused: dict[Path, str]) -> None:
 
 # -- the file ---------------------------------------------------------------------------------
 
-def _read(p: Path) -> bytes:
-    """The file's bytes: a regular file only (a FIFO would block), at most MAX_FILE_BYTES."""
+def _read(p: Path, limit: int | None = None) -> bytes:
+    """The file's bytes: a regular file only (a FIFO would block), at most `limit` (by default
+    MAX_FILE_BYTES)."""
+    limit = MAX_FILE_BYTES if limit is None else limit
     try:
         fd = os.open(p, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
     except OSError as e:
@@ -178,17 +200,17 @@ def _read(p: Path) -> bytes:
         st = os.fstat(fd)
         if not stat.S_ISREG(st.st_mode):
             raise Refusal("not a regular file")
-        if st.st_size > MAX_FILE_BYTES:
-            raise Refusal(f"too large: {size(st.st_size)} (limit {size(MAX_FILE_BYTES)})")
+        if st.st_size > limit:
+            raise Refusal(f"too large: {size(st.st_size)} (limit {size(limit)})")
         parts, n = [], 0
-        while n <= MAX_FILE_BYTES:
-            block = os.read(fd, min(1 << 20, MAX_FILE_BYTES + 1 - n))
+        while n <= limit:
+            block = os.read(fd, min(1 << 20, limit + 1 - n))
             if not block:
                 break
             parts.append(block)
             n += len(block)
-        if n > MAX_FILE_BYTES:  # grew while read
-            raise Refusal(f"too large: over {size(MAX_FILE_BYTES)}")
+        if n > limit:  # grew while read
+            raise Refusal(f"too large: over {size(limit)}")
         return b"".join(parts)
     except OSError as e:
         raise Refusal(f"cannot read: {shown(e.strerror or type(e).__name__)}") from None
