@@ -72,8 +72,10 @@ FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
 
 def csv_cell(text: str) -> str:
     """A text made safe for a spreadsheet that opens the CSV: one that would start a formula
-    ('=HYPERLINK(…)', a name a student typed) gets a leading apostrophe; numbers stay."""
-    if text.startswith(FORMULA_START):
+    ('=HYPERLINK(…)', a name a student typed), also after leading white space (a tab, a line
+    break, a no-break space: a spreadsheet may drop them, or printable() may have made them
+    spaces), gets a leading apostrophe; numbers stay."""
+    if text.startswith(FORMULA_START) or text.lstrip().startswith(FORMULA_START):
         try:
             float(text)
         except ValueError:
@@ -83,7 +85,9 @@ def csv_cell(text: str) -> str:
 
 def uncell(text: str) -> str:
     """csv_cell's apostrophe taken away again."""
-    return text[1:] if text.startswith("'") and text[1:].startswith(FORMULA_START) else text
+    rest = text[1:]
+    return rest if text.startswith("'") and (rest.startswith(FORMULA_START) or
+                                             rest.lstrip().startswith(FORMULA_START)) else text
 
 
 def csv_bytes(header: list[str], rows: list[list[str]], clean: bool = False) -> bytes:
