@@ -345,7 +345,34 @@ BAD_USAGE = [
     (["--timeout", "0"], "--timeout must be"),
     (["--manifest", "/no/such/manifest.csv"], "--manifest: cannot read"),
     (["--grades", "/no/such/folder/g.csv"], "--grades: cannot write"),
+    (["--points", "0"], "--points must be a number greater than 0"),
+    (["--points", "ten"], "--points must be a number greater than 0"),
 ]
+
+
+def test_an_output_that_is_an_input_is_refused_and_left_as_it_was(corpus, capsys, tmp_path):
+    """--grades (or --json, --feedback) naming the manifest or a returned file would overwrite
+    what is read: refused before anything is read or written."""
+    folder, files = corpus
+    manifest = tmp_path / "manifest.csv"
+    manifest.write_bytes(b"the teacher's manifest")
+    before = files["model"].read_bytes()
+    for option, target in (("--grades", manifest), ("--json", files["model"]), ("--feedback", folder)):
+        code = main(["check", str(files["model"]), str(folder), "--manifest", str(manifest), option,
+                     str(target)])
+        out, err = capsys.readouterr()
+        assert code == 2 and out == "" and err.count("\n") == 1 and "is one of the inputs" in err, err
+    assert manifest.read_bytes() == b"the teacher's manifest" and files["model"].read_bytes() == before
+
+
+def test_points_scale_the_grade(returned_set, tmp_path):
+    root, back, _ = returned_set
+    out = tmp_path / "g.csv"
+    assert main(["check", str(back / "A1 original.xlsx"), "--manifest", str(root / "set" / "manifest.csv"),
+                 "--grades", str(out), "--format", "moodle", "--points", "100"]) == 0
+    with open(out, encoding="utf-8-sig", newline="") as f:
+        rows = list(csv.reader(f))
+    assert rows[1][:3] == ["A1", "ana@x.pt", "100"]  # 11 of 11 tasks, on a 0-100 grade item
 
 
 @pytest.mark.parametrize("args,words", BAD_USAGE, ids=[w for _, w in BAD_USAGE])

@@ -382,7 +382,7 @@ COMMAND_OPTIONS = {
     "class": {"-h", "--help", "-o", "--output", "--exercise", "--tasks", "--macros", "--seed",
               "--config", "--lang"},
     "check": {"-h", "--help", "--manifest", "--grades", "--format", "--assignment", "--feedback",
-              "--json", "--timeout"},
+              "--json", "--timeout", "--points"},
 }
 POSITIONALS = {"class": "ROSTER", "check": "PATH"}
 

@@ -375,6 +375,8 @@ def check_options(p: argparse.ArgumentParser) -> None:
     _option(p, "--assignment", metavar="NAME", default="Mass-spring workbook",
             help="the assignment's name in the gradebook file; for Canvas the exact header of its "
             "column, e.g. 'Spring workbook (4821)'")
+    _option(p, "--points", metavar="N", help="the grade item's maximum points in Moodle or Canvas "
+            "(e.g. 100): the score is scaled to it (default: the score itself, out of the tasks)")
     _option(p, "--feedback", metavar="DIR", help="write one feedback text per student into DIR")
     _option(p, "--json", metavar="FILE", help="write every result as JSON")
     _option(p, "--timeout", metavar="S", default="60",
@@ -382,8 +384,9 @@ def check_options(p: argparse.ArgumentParser) -> None:
 
 
 def _check_request(args):
-    """The check's options, checked before any file is read: the timeout, the manifest, the
-    assignment and every output's folder."""
+    """The check's options, checked before any file is read: the timeout, the assignment, the
+    points, every output's folder and that no output is an input, then the manifest (the feedback
+    folder is made when missing)."""
     from .classroom import manifest
     from .grading.gradebook import FORMATS
 
@@ -396,14 +399,31 @@ def _check_request(args):
     missing = [path for path in args.paths if not os.path.exists(path)]
     if missing:
         raise ParameterError(f"PATH: no such file or folder: {shown(missing[0])}")
-    entries = manifest.read(args.manifest) if args.manifest else None
     if not args.assignment.strip() or not args.assignment.isprintable():
         raise ParameterError("--assignment must be a name of printable characters; "
                              f"got {shown(args.assignment)}")
-    for option, target in (("--grades", args.grades), ("--json", args.json)):
-        if target and not os.path.isdir(os.path.dirname(os.path.abspath(target))):
+    points = None if args.points is None else number(args.points)
+    if args.points is not None and (points is None or not 0 < points <= 100_000):
+        raise ParameterError("--points must be a number greater than 0 and at most 100000; "
+                             f"got {shown(args.points)}")
+    inputs = [*args.paths, *([args.manifest] if args.manifest else [])]
+    for option, target in (("--grades", args.grades), ("--json", args.json), ("--feedback", args.feedback)):
+        if target and option != "--feedback" and not os.path.isdir(os.path.dirname(os.path.abspath(target))):
             raise ParameterError(f"{option}: cannot write {shown(target)}: its folder does not exist")
-    return timeout, entries
+        if target and any(_same(target, given) for given in inputs):
+            raise ParameterError(f"{option}: {shown(target)} is one of the inputs: writing it would "
+                                 "destroy what is read; choose another name")
+    entries = manifest.read(args.manifest) if args.manifest else None
+    return timeout, entries, points
+
+
+def _same(a: str, b: str) -> bool:
+    """Whether paths `a` and `b` name one file or folder (through links and case-folding file
+    systems), or would, once `a` is written."""
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return os.path.realpath(a) == os.path.realpath(b)
 
 
 def check_main(args) -> int:
@@ -411,7 +431,7 @@ def check_main(args) -> int:
     from .core.tasks import TASKS
     from .grading import check, feedback, gradebook, report
 
-    timeout, entries = _check_request(args)
+    timeout, entries, points = _check_request(args)
     bars = _Bars()
     try:
         graded, unchecked = check.grade_files([Path(x) for x in args.paths], entries, timeout, bars.start)
@@ -420,7 +440,8 @@ def check_main(args) -> int:
     print(report.table(graded, unchecked, tuple(t.name for t in TASKS)), end="")
     try:
         if args.grades:
-            _, left_out = gradebook.write_grades(Path(args.grades), args.format, graded, args.assignment)
+            _, left_out = gradebook.write_grades(Path(args.grades), args.format, graded, args.assignment,
+                                                 points)
             for path in left_out:
                 _warn("note", f"{printable(path.name, 60)} is not in {args.grades}: its student is not known")
         if args.feedback:
